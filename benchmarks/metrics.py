@@ -1,0 +1,264 @@
+"""Metrics: one implementation for both solvers.
+
+Every number that decides "which solver is closer" is computed here, from the probe
+series both solvers write in the same format (`geometry.series`). Pure numpy; each
+function's docstring is the metric's definition (the report quotes it).
+
+Conventions: times in seconds (or a consistent dimensionless time), arrays 1-D unless a
+docstring says otherwise, time arrays strictly increasing. A metric that cannot be
+computed from the data it is given raises ValueError saying why, rather than returning
+a number that looks meaningful.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+
+# --------------------------------------------------------------------------------------
+# Result record
+# --------------------------------------------------------------------------------------
+def _plain(v):
+    """numpy scalars -> Python floats/bools (JSON-friendly); None stays None."""
+    if v is None or isinstance(v, (bool, str)):
+        return v
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return float(v)
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One scalar metric of one run, optionally compared with a reference.
+
+    ``error`` is whatever the metric's definition compares with ``tolerance`` (an
+    absolute or relative difference, an RMS, P of Crespo et al.); ``passed`` is
+    ``|error| <= tolerance`` when both are known, else None (reported, not judged).
+    """
+
+    name: str
+    value: float
+    reference: float | None = None
+    error: float | None = None
+    unit: str = ""
+    tolerance: float | None = None
+    passed: bool | None = None
+
+    @classmethod
+    def against(
+        cls,
+        name: str,
+        value: float,
+        reference: float,
+        unit: str = "",
+        tolerance: float | None = None,
+        relative: bool = False,
+    ) -> "Metric":
+        """Metric with ``error = value - reference`` (or ``(value - reference)/|reference|``
+        if `relative`) and ``passed = |error| <= tolerance`` when a tolerance is given."""
+        error = value - reference
+        if relative:
+            error = error / abs(reference) if reference != 0 else math.inf
+        passed = None if tolerance is None else bool(abs(error) <= tolerance)
+        return cls(name, value, reference, error, unit, tolerance, passed)
+
+    def to_dict(self) -> dict:
+        """``{value, reference, error, unit, tolerance, passed}`` with plain Python types."""
+        return {
+            "value": _plain(self.value),
+            "reference": _plain(self.reference),
+            "error": _plain(self.error),
+            "unit": self.unit,
+            "tolerance": _plain(self.tolerance),
+            "passed": None if self.passed is None else bool(self.passed),
+        }
+
+
+# --------------------------------------------------------------------------------------
+# Helpers
+# --------------------------------------------------------------------------------------
+def _increasing(name: str, t: np.ndarray) -> np.ndarray:
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D array, got shape {t.shape}")
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        raise ValueError(f"{name} must be strictly increasing")
+    return t
+
+
+def _model_on_reference(t_model, y_model, t_ref, y_ref, t_max):
+    """Reference points inside the overlap (and t <= t_max) and the model there."""
+    tm = _increasing("t_model", t_model)
+    tr = _increasing("t_ref", t_ref)
+    ym = np.asarray(y_model, dtype=float)
+    yr = np.asarray(y_ref, dtype=float)
+    if ym.shape != tm.shape or yr.shape != tr.shape:
+        raise ValueError(
+            f"shape mismatch: t_model {tm.shape} / y_model {ym.shape}, "
+            f"t_ref {tr.shape} / y_ref {yr.shape}"
+        )
+    hi = tm[-1] if t_max is None else min(tm[-1], t_max)
+    keep = (tr >= tm[0]) & (tr <= hi)
+    if not np.any(keep):
+        raise ValueError(
+            f"no reference point in the overlap [{tm[0]:g}, {hi:g}] of model and reference"
+        )
+    return tr[keep], np.interp(tr[keep], tm, ym), yr[keep]
+
+
+# --------------------------------------------------------------------------------------
+# Series against a reference
+# --------------------------------------------------------------------------------------
+def rms_error(t_model, y_model, t_ref, y_ref, t_max: float | None = None) -> float:
+    """Root-mean-square difference of a model series from a reference series.
+
+    The model is linearly interpolated (np.interp) onto the reference times t_ref,i that
+    lie inside the model's time range and, if given, not after t_max; then
+    ``RMS = sqrt( mean_i (y_model(t_ref,i) - y_ref,i)^2 )`` over those points. Reference
+    points outside the overlap are ignored (never extrapolated). NaN in the model
+    propagates to the result.
+    """
+    _, ym, yr = _model_on_reference(t_model, y_model, t_ref, y_ref, t_max)
+    return float(np.sqrt(np.mean((ym - yr) ** 2)))
+
+
+class RelativeErrors(NamedTuple):
+    """Result of `relative_errors_at`."""
+
+    max_abs: float  # max_i |e_i| over the points with y_ref != 0 [-]
+    t: np.ndarray  # the reference times used
+    relative: np.ndarray  # e_i = (y_model(t_i) - y_ref,i) / |y_ref,i|; NaN where y_ref = 0
+
+
+def relative_errors_at(t_model, y_model, t_ref, y_ref, t_max: float | None = None) -> RelativeErrors:
+    """Per-point and maximum relative error of a model series at the reference points.
+
+    The reference points are chosen and the model interpolated as in `rms_error`; then
+    ``e_i = (y_model(t_i) - y_ref,i) / |y_ref,i|`` (signed: positive means the model is
+    ahead/higher) and ``max_abs = max_i |e_i|``. Points where y_ref = 0 have no relative
+    error: e_i = NaN there and they are left out of the maximum (ValueError if no point
+    is left).
+    """
+    t, ym, yr = _model_on_reference(t_model, y_model, t_ref, y_ref, t_max)
+    rel = np.full_like(yr, np.nan)
+    nz = yr != 0.0
+    if not np.any(nz):
+        raise ValueError("relative_errors_at: every reference value in the overlap is 0")
+    rel[nz] = (ym[nz] - yr[nz]) / np.abs(yr[nz])
+    return RelativeErrors(float(np.max(np.abs(rel[nz]))), t, rel)
+
+
+# --------------------------------------------------------------------------------------
+# Fronts and bores
+# --------------------------------------------------------------------------------------
+def front_position(x_stations, depth_profile, threshold: float):
+    """Position of the wet/dry front along a depth profile [m].
+
+    Stations x_0 < x_1 < ... < x_{n-1} (downstream order). At each time the front is
+    found from the downstream-most station k with ``depth_k >= threshold`` (the "last
+    wet" station; an isolated wet station ahead of the main body, e.g. spray, counts):
+
+    * if k is the last station, the front is at x_{n-1} (it has reached the end of the
+      profile: the true front may be further);
+    * otherwise the front lies between x_k and the first dry station x_{k+1}, where the
+      linear interpolant of the depth crosses the threshold:
+      ``x_f = x_k + (threshold - d_k) (x_{k+1} - x_k) / (d_{k+1} - d_k)``;
+    * if no station is wet, the front is NaN.
+
+    `depth_profile` has shape (n_stations,) -> a float, or (n_times, n_stations) -> an
+    array (n_times,). NaN depths count as dry; threshold must be > 0.
+    """
+    if not threshold > 0.0:
+        raise ValueError(f"front_position: threshold must be > 0 [m], got {threshold!r}")
+    x = _increasing("x_stations", x_stations)
+    d = np.asarray(depth_profile, dtype=float)
+    single = d.ndim == 1
+    d2 = np.atleast_2d(d)
+    if d2.ndim != 2 or d2.shape[1] != x.size:
+        raise ValueError(
+            f"depth_profile must have shape (n_stations,) or (n_times, n_stations) with "
+            f"n_stations = {x.size}, got {d.shape}"
+        )
+    wet = d2 >= threshold  # NaN >= thr is False: dry
+    any_wet = wet.any(axis=1)
+    n = x.size
+    k = n - 1 - np.argmax(wet[:, ::-1], axis=1)  # downstream-most wet station
+    front = np.full(d2.shape[0], np.nan)
+    at_end = any_wet & (k == n - 1)
+    front[at_end] = x[-1]
+    inner = any_wet & (k < n - 1)
+    if np.any(inner):
+        rows = np.nonzero(inner)[0]
+        kk = k[inner]
+        dk, dk1 = d2[rows, kk], d2[rows, kk + 1]
+        dk1 = np.where(np.isnan(dk1), 0.0, dk1)  # a NaN neighbour counts as dry (depth 0)
+        frac = (threshold - dk) / (dk1 - dk)  # dk >= thr > dk1, so dk1 - dk < 0
+        front[rows] = x[kk] + frac * (x[kk + 1] - x[kk])
+    return float(front[0]) if single else front
+
+
+def bore_speed(t, x_front, t0: float, t1: float) -> float:
+    """Speed of a front or bore [m/s]: least-squares slope of x_front(t) on [t0, t1].
+
+    Fits ``x = a + S t`` to the samples with t0 <= t <= t1 and finite x_front (ordinary
+    least squares, all samples equally weighted) and returns S. ValueError if fewer
+    than two samples are left.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x_front, dtype=float)
+    if t.shape != x.shape or t.ndim != 1:
+        raise ValueError(f"t and x_front must be 1-D of one shape, got {t.shape}, {x.shape}")
+    keep = (t >= t0) & (t <= t1) & np.isfinite(x)
+    if np.count_nonzero(keep) < 2:
+        raise ValueError(f"bore_speed: fewer than 2 finite samples in [{t0:g}, {t1:g}]")
+    slope, _ = np.polyfit(t[keep], x[keep], 1)
+    return float(slope)
+
+
+# --------------------------------------------------------------------------------------
+# Depth statistics and flow rate
+# --------------------------------------------------------------------------------------
+def ap_statistics(d_model, d_theory) -> tuple[float, float]:
+    """Agreement statistics A and P of a set of depths against theory.
+
+    ``A = sqrt( sum_i d_model,i^2 / sum_i d_theory,i^2 )``,
+    ``P = sqrt( sum_i (d_model,i - d_theory,i)^2 / sum_i d_theory,i^2 )``;
+    perfect agreement gives A = 1, P = 0. A measures the overall level (A < 1: too
+    shallow), P the scatter. Crespo et al. (2008), used for d2 in the thesis, paper C,
+    eqs. (19)-(20). Both inputs are broadcast together; non-finite values raise
+    ValueError (a missing depth must be dealt with by the caller, not dropped here).
+    """
+    dm, dt = np.broadcast_arrays(np.asarray(d_model, dtype=float), np.asarray(d_theory, dtype=float))
+    if dm.size == 0:
+        raise ValueError("ap_statistics: no data")
+    bad = ~(np.isfinite(dm) & np.isfinite(dt))
+    if np.any(bad):
+        raise ValueError(f"ap_statistics: {int(bad.sum())} non-finite value(s)")
+    s_th = float(np.sum(dt**2))
+    if s_th == 0.0:
+        raise ValueError("ap_statistics: the theoretical depths are all zero")
+    return math.sqrt(float(np.sum(dm**2)) / s_th), math.sqrt(float(np.sum((dm - dt) ** 2)) / s_th)
+
+
+def flow_rate_mean(t, q, t0: float, t1: float | None = None) -> float:
+    """Time-averaged flow rate over [t0, t1] (t1 defaults to the end of the series).
+
+    ``q_mean = (1 / (t1 - t0)) * integral_{t0}^{t1} q(t) dt`` with q linearly
+    interpolated between samples (trapezoidal rule; the end points are interpolated,
+    so the window need not fall on samples). Units of q (m^3/s, or m^2/s per unit
+    width). ValueError if the window is empty or outside the series.
+    """
+    t = _increasing("t", t)
+    q = np.asarray(q, dtype=float)
+    if q.shape != t.shape:
+        raise ValueError(f"t and q must have one shape, got {t.shape}, {q.shape}")
+    t1 = t[-1] if t1 is None else t1
+    if not (t[0] <= t0 < t1 <= t[-1]):
+        raise ValueError(f"flow_rate_mean: window [{t0:g}, {t1:g}] not inside [{t[0]:g}, {t[-1]:g}]")
+    inside = (t > t0) & (t < t1)
+    tt = np.concatenate(([t0], t[inside], [t1]))
+    qq = np.concatenate(([np.interp(t0, t, q)], q[inside], [np.interp(t1, t, q)]))
+    return float(np.sum(0.5 * (qq[1:] + qq[:-1]) * np.diff(tt)) / (t1 - t0))

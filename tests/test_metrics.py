@@ -1,0 +1,84 @@
+"""Metrics shared by both solvers."""
+import math
+
+import numpy as np
+import pytest
+
+from benchmarks import metrics as m
+
+
+def test_front_position_synthetic_profile():
+    x = np.linspace(0.0, 1.0, 11)
+    d = np.where(x <= 0.5, 0.1, 0.0)  # wet up to 0.5, dry from 0.6
+    # depth 0.1 at 0.5 and 0 at 0.6: threshold 0.05 crossed half way
+    assert m.front_position(x, d, 0.05) == pytest.approx(0.55)
+    prof = np.vstack([d, np.full(11, 0.1), np.zeros(11)])
+    f = m.front_position(x, prof, 0.05)
+    assert f[0] == pytest.approx(0.55) and f[1] == pytest.approx(1.0) and np.isnan(f[2])
+    # a linear ramp: front where depth == threshold
+    ramp = np.clip(0.2 - 0.25 * x, 0, None)
+    assert m.front_position(x, ramp, 0.1) == pytest.approx(0.4)
+    with pytest.raises(ValueError):
+        m.front_position(x, np.zeros(5), 0.05)
+    with pytest.raises(ValueError):
+        m.front_position(x, d, 0.0)
+
+
+def test_rms_error_identical_and_shifted():
+    t = np.linspace(0, 2, 201)
+    y = np.sin(t)
+    assert m.rms_error(t, y, t, y) == 0.0
+    assert m.rms_error(t, y + 0.1, t[::7], y[::7]) == pytest.approx(0.1)
+    # linear series shifted in time by dt: error c*dt everywhere in the overlap
+    tm = np.linspace(0, 10, 101)
+    tr = np.linspace(1, 9, 17)
+    assert m.rms_error(tm + 0.5, 3 * tm, tr, 3 * tr) == pytest.approx(1.5)
+    # t_max cuts the reference
+    tr2 = np.array([0.0, 1.0, 2.0])
+    assert m.rms_error(t, np.zeros_like(t), tr2, np.array([0.0, 0.0, 5.0]), t_max=1.5) == 0.0
+    with pytest.raises(ValueError):
+        m.rms_error(t, y, t + 10, y)
+
+
+def test_relative_errors_at():
+    t = np.linspace(0, 1, 11)
+    r = m.relative_errors_at(t, 1.1 * (t + 1), t, t + 1, t_max=0.5)
+    assert r.max_abs == pytest.approx(0.1)
+    assert r.t[-1] == pytest.approx(0.5) and np.allclose(r.relative, 0.1)
+    r0 = m.relative_errors_at(t, t, t, t)
+    assert np.isnan(r0.relative[0]) and r0.max_abs == 0.0
+
+
+def test_bore_speed_linear():
+    t = np.linspace(0, 1, 51)
+    x = 0.3 + 1.186 * t
+    x[:5] = np.nan
+    assert m.bore_speed(t, x, 0.2, 0.8) == pytest.approx(1.186)
+    with pytest.raises(ValueError):
+        m.bore_speed(t, x, 0.0, 0.05)
+
+
+def test_ap_statistics():
+    d = np.array([0.1, 0.12, 0.13])
+    assert m.ap_statistics(d, d) == (1.0, 0.0)
+    a, p = m.ap_statistics(0.9 * d, d)
+    assert a == pytest.approx(0.9) and p == pytest.approx(0.1)
+    with pytest.raises(ValueError):
+        m.ap_statistics([np.nan], [1.0])
+
+
+def test_flow_rate_mean():
+    t = np.linspace(0, 10, 101)
+    q = np.where(t < 5, 0.0, 0.05)
+    assert m.flow_rate_mean(t, q, 5.0) == pytest.approx(0.05)
+    assert m.flow_rate_mean(t, 2 * t, 2.05, 4.05) == pytest.approx(6.1)
+
+
+def test_metric_record():
+    mm = m.Metric.against("bore speed", np.float64(1.2), 1.186, "m/s", tolerance=0.05, relative=True)
+    d = mm.to_dict()
+    assert set(d) == {"value", "reference", "error", "unit", "tolerance", "passed"}
+    assert d["passed"] is True and isinstance(d["value"], float)
+    assert d["error"] == pytest.approx(0.014 / 1.186)
+    assert m.Metric("x", 1.0).to_dict()["passed"] is None
+    assert math.isinf(m.Metric.against("y", 1.0, 0.0, relative=True).error)
