@@ -1,0 +1,199 @@
+"""Particle sampling of a SceneGeometry on ONE square lattice (fluid, fixed and moving walls).
+
+Lattice: points (x_ref + (i + 1/2) dp, z_ref + (k + 1/2) dp) for integers i, k, with
+(x_ref, z_ref) the lower-left corner (min x, min z) of `domain_polygon`. Every particle,
+whatever its kind, sits on this lattice, so no two particles are closer than dp, and an
+axis-aligned tank wall whose position is a multiple of dp from (x_ref, z_ref) lies half
+a spacing from the first fluid and the first wall layer.
+
+Kinds (`ParticleKind`, int8):
+
+* FLUID (0): lattice points inside a WATER region and not inside any SOLID region;
+* MOVING_WALL (2): lattice points inside a SOLID region (e.g. a gate); `body` is the index
+  of that region in ``geometry.regions`` (the first one if solids overlap), -1 otherwise;
+* FIXED_WALL (1): lattice points OUTSIDE `domain_polygon` within n_layers * dp of a
+  WALL-kind boundary polyline, where "within" means: in the band |normal distance| <=
+  n_layers * dp alongside a segment (between its end points), or, at an interior vertex
+  of a polyline (a corner), in the parallelogram |(p - v) . n1|, |(p - v) . n2| <=
+  n_layers * dp spanned by the two segments' normals (cut to |p - v| <= sqrt(2) n_layers
+  dp). For axis-aligned tanks this gives exactly n_layers layers along walls and square,
+  filled corners (a Euclidean distance would miss the outermost corner particle); no cap
+  is added beyond the open end of a polyline, so points that are near atmosphere, inlet
+  or outlet curves only are not walls.
+
+Point-in-polygon uses a half-open crossing-number rule (a point exactly on an edge shared
+by two regions belongs to exactly one of them). Output order: fluid, then fixed wall,
+then moving wall; within each kind sorted by lattice index (i, then k). `pos` is (2, N),
+row 0 = x, row 1 = z, float64.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from geometry.model import BoundaryKind, RegionKind, SceneGeometry
+
+_OFF = 1 << 20  # lattice indices are packed as (i + _OFF) << 21 | (k + _OFF)
+_SHIFT = 21
+
+
+class ParticleKind(IntEnum):
+    FLUID = 0
+    FIXED_WALL = 1
+    MOVING_WALL = 2
+
+
+@dataclass(frozen=True, eq=False)
+class SampledParticles:
+    """Particles of one scene: positions (2, N), kind (N,) int8, body (N,) int16."""
+
+    pos: np.ndarray
+    kind: np.ndarray
+    body: np.ndarray
+    dp: float
+    origin: tuple[float, float] = (0.0, 0.0)  # (x_ref, z_ref) of the lattice
+
+    @property
+    def n(self) -> int:
+        return int(self.kind.size)
+
+    def count(self, kind: ParticleKind) -> int:
+        return int(np.count_nonzero(self.kind == kind))
+
+
+def points_in_polygon(poly: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Boolean mask of points inside `poly` (n, 2), half-open crossing-number rule.
+
+    A point on an edge shared by two adjacent polygons lands in exactly one of them
+    (the one to its right / above), so adjacent regions never sample a point twice.
+    """
+    inside = np.zeros(x.shape, dtype=bool)
+    xs, zs = poly[:, 0], poly[:, 1]
+    for j in range(len(poly)):
+        x0, z0, x1, z1 = xs[j - 1], zs[j - 1], xs[j], zs[j]
+        if z0 == z1:
+            continue
+        crosses = (z0 > z) != (z1 > z)
+        xint = x0 + (z - z0) * (x1 - x0) / (z1 - z0)
+        inside ^= crosses & (x < xint)
+    return inside
+
+
+class _Lattice:
+    def __init__(self, x_ref: float, z_ref: float, dp: float):
+        self.x_ref, self.z_ref, self.dp = x_ref, z_ref, dp
+
+    def window(self, xmin: float, zmin: float, xmax: float, zmax: float):
+        """Indices (i, k) and coordinates of all lattice points in the box (flattened)."""
+        d = self.dp
+        i = np.arange(math.floor((xmin - self.x_ref) / d - 0.5),
+                      math.ceil((xmax - self.x_ref) / d - 0.5) + 1)
+        k = np.arange(math.floor((zmin - self.z_ref) / d - 0.5),
+                      math.ceil((zmax - self.z_ref) / d - 0.5) + 1)
+        ii, kk = np.meshgrid(i, k, indexing="ij")
+        ii, kk = ii.ravel(), kk.ravel()
+        return ii, kk, self.x_ref + (ii + 0.5) * d, self.z_ref + (kk + 0.5) * d
+
+    def inside(self, poly: np.ndarray) -> np.ndarray:
+        """Packed keys of the lattice points inside a polygon."""
+        lo, hi = poly.min(axis=0), poly.max(axis=0)
+        ii, kk, x, z = self.window(lo[0], lo[1], hi[0], hi[1])
+        m = points_in_polygon(poly, x, z)
+        return _pack(ii[m], kk[m])
+
+    def position(self, keys: np.ndarray) -> np.ndarray:
+        i = (keys >> _SHIFT) - _OFF
+        k = (keys & ((1 << _SHIFT) - 1)) - _OFF
+        return np.vstack([self.x_ref + (i + 0.5) * self.dp, self.z_ref + (k + 0.5) * self.dp])
+
+
+def _pack(i: np.ndarray, k: np.ndarray) -> np.ndarray:
+    return ((i.astype(np.int64) + _OFF) << _SHIFT) | (k.astype(np.int64) + _OFF)
+
+
+def _wall_keys(lat: _Lattice, points: np.ndarray, h: float) -> list[np.ndarray]:
+    """Keys of lattice points in the wall band of one polyline (see module docstring)."""
+    eps = 1e-9 * lat.dp
+    out = []
+    seg = np.diff(points, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    ok = lengths > eps
+    a_pts, seg, lengths = points[:-1][ok], seg[ok], lengths[ok]
+    tang = seg / lengths[:, None]
+    norm = np.column_stack([-tang[:, 1], tang[:, 0]])
+    for a, t, nrm, length in zip(a_pts, tang, norm, lengths):
+        b = a + t * length
+        lo, hi = np.minimum(a, b) - h, np.maximum(a, b) + h
+        ii, kk, x, z = lat.window(lo[0], lo[1], hi[0], hi[1])
+        dx, dz = x - a[0], z - a[1]
+        s = dx * t[0] + dz * t[1]
+        dn = dx * nrm[0] + dz * nrm[1]
+        m = (s >= -eps) & (s <= length + eps) & (np.abs(dn) <= h + eps)
+        out.append(_pack(ii[m], kk[m]))
+    closed = len(a_pts) > 2 and np.allclose(points[0], points[-1])
+    corners = range(len(a_pts)) if closed else range(1, len(a_pts))
+    for j in corners:
+        v, n1, n2 = a_pts[j], norm[j - 1], norm[j]
+        r = math.sqrt(2.0) * h
+        ii, kk, x, z = lat.window(v[0] - r, v[1] - r, v[0] + r, v[1] + r)
+        dx, dz = x - v[0], z - v[1]
+        m = ((np.abs(dx * n1[0] + dz * n1[1]) <= h + eps)
+             & (np.abs(dx * n2[0] + dz * n2[1]) <= h + eps)
+             & (np.hypot(dx, dz) <= r + eps))
+        out.append(_pack(ii[m], kk[m]))
+    return out
+
+
+def sample_particles(geometry: SceneGeometry, dp: float, n_layers: int = 3) -> SampledParticles:
+    """Sample fluid, fixed-wall and moving-wall particles of `geometry` at spacing `dp`.
+
+    n_layers: number of fixed-wall layers (0 gives none). See the module docstring for
+    the lattice, the kinds and the wall band. Fluid count x dp^2 equals the water area up
+    to lattice rounding (exactly, when the water edges are multiples of dp from the
+    domain's lower-left corner).
+    """
+    if not (isinstance(dp, (int, float)) and math.isfinite(dp) and dp > 0):
+        raise ValueError(f"dp must be a finite number > 0, got {dp!r}")
+    if not (isinstance(n_layers, int) and n_layers >= 0):
+        raise ValueError(f"n_layers must be an integer >= 0, got {n_layers!r}")
+    dp = float(dp)
+    domain = np.asarray(geometry.domain_polygon, dtype=float)
+    x_ref, z_ref = float(domain[:, 0].min()), float(domain[:, 1].min())
+    lat = _Lattice(x_ref, z_ref, dp)
+    empty = np.empty(0, dtype=np.int64)
+
+    solid_keys, solid_body = [empty], [np.empty(0, dtype=np.int16)]
+    fluid_keys = [empty]
+    for idx, region in enumerate(geometry.regions):
+        poly = np.asarray(region.polygon, dtype=float)
+        if region.kind == RegionKind.SOLID:
+            keys = lat.inside(poly)
+            solid_keys.append(keys)
+            solid_body.append(np.full(keys.size, idx, dtype=np.int16))
+        elif region.kind == RegionKind.WATER:
+            fluid_keys.append(lat.inside(poly))
+    solid, first = np.unique(np.concatenate(solid_keys), return_index=True)
+    body = np.concatenate(solid_body)[first]
+    fluid = np.setdiff1d(np.concatenate(fluid_keys), solid)
+
+    wall_parts = [empty]
+    h = n_layers * dp
+    if n_layers > 0:
+        for b in geometry.boundaries_of(BoundaryKind.WALL):
+            wall_parts += _wall_keys(lat, np.asarray(b.points, dtype=float), h)
+    wall = np.setdiff1d(np.unique(np.concatenate(wall_parts)), solid)
+    if wall.size:
+        wpos = lat.position(wall)
+        wall = wall[~points_in_polygon(domain, wpos[0], wpos[1])]
+    wall = np.setdiff1d(wall, fluid)
+
+    keys = np.concatenate([fluid, wall, solid])
+    kind = np.concatenate([np.full(fluid.size, ParticleKind.FLUID, dtype=np.int8),
+                           np.full(wall.size, ParticleKind.FIXED_WALL, dtype=np.int8),
+                           np.full(solid.size, ParticleKind.MOVING_WALL, dtype=np.int8)])
+    bodies = np.concatenate([np.full(fluid.size + wall.size, -1, dtype=np.int16), body])
+    return SampledParticles(pos=lat.position(keys), kind=kind, body=bodies, dp=dp,
+                            origin=(x_ref, z_ref))
