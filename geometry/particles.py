@@ -41,9 +41,13 @@ _SHIFT = 21
 
 
 class ParticleKind(IntEnum):
+    """Particle kinds shared by the sampler, the SPH solver and its VTK output."""
+
     FLUID = 0
     FIXED_WALL = 1
     MOVING_WALL = 2
+    INLET = 3
+    OUTLET = 4
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,1 @@
+"""foam_cases package."""

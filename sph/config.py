@@ -1,0 +1,162 @@
+"""Solver configuration: frozen, keyword-only, hashable, validated on construction.
+
+The configuration decides which physics terms exist. `sph.step.make_step` reads it and
+builds a step in which every term that is off is neither allocated, compiled nor run.
+Because the dataclass is frozen and hashable, builders are cached on it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from enum import Enum
+
+
+class Kernel(Enum):
+    """Smoothing kernel (thesis eqs. 3.18-3.19)."""
+
+    WENDLAND_C2 = "wendland_c2"
+    CUBIC_SPLINE = "cubic_spline"
+
+
+class Viscosity(Enum):
+    """Viscous term of the momentum equation (thesis 3.3)."""
+
+    ARTIFICIAL = "artificial"  # Monaghan (1992), eqs. 3.24-3.25
+    LAMINAR_SPS = "laminar_sps"  # Lo & Shao (2002) + Dalrymple & Rogers (2006), 3.27-3.30
+
+
+class DensityDiffusion(Enum):
+    """Diffusive term added to the continuity equation."""
+
+    NONE = "none"
+    MOLTENI = "molteni"  # Molteni & Colagrossi (2009)
+    FOURTAKAS = "fourtakas"  # Fourtakas et al. (2019): hydrostatic part removed
+
+
+class Integrator(Enum):
+    """Time integration (thesis 3.6; DualSPHysics's two schemes)."""
+
+    SYMPLECTIC = "symplectic"  # predictor-corrector, two force evaluations per step
+    VERLET = "verlet"  # leapfrog with an Euler step every `verlet_euler_every` steps
+
+
+class Wall(Enum):
+    """Solid wall condition."""
+
+    DBC = "dbc"  # dynamic boundary particles, Crespo et al. (2007)
+
+
+class ConfigError(ValueError):
+    """Invalid configuration value: the message names the field, the value, what is allowed."""
+
+
+def _fail(field: str, value, allowed: str) -> None:
+    raise ConfigError(f"{field}={value!r} is not allowed: {allowed}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverConfig:
+    """Everything that fixes the compiled step.
+
+    Fields
+    ------
+    dim: 2 or 3 (2D scenes live in the x-z plane).
+    dp: initial particle spacing [m].
+    h_factor: smoothing length h = h_factor * dp (DualSPHysics's coefh * sqrt(dim)).
+    c0: speed of sound at rest [m/s] (resolved by the scene: given, or
+        `c0_coefficient * sqrt(g H)`).
+    """
+
+    dim: int = 2
+    dp: float
+    h_factor: float = math.sqrt(2.0)
+    kernel: Kernel = Kernel.WENDLAND_C2
+    rho0: float = 1000.0
+    c0: float
+    gamma: float = 7.0
+    gravity: float = 9.81
+    viscosity: Viscosity = Viscosity.ARTIFICIAL
+    alpha: float = 0.01
+    nu: float = 1.0e-6
+    sps_cs: float = 0.12
+    sps_cl: float = 0.0066
+    density_diffusion: DensityDiffusion = DensityDiffusion.FOURTAKAS
+    delta: float = 0.1
+    shepard_every: int = 0  # 0: off; the thesis used 30-40
+    xsph_eps: float = 0.0  # 0: off; the thesis used 0.5
+    integrator: Integrator = Integrator.SYMPLECTIC
+    verlet_euler_every: int = 40
+    cfl: float = 0.2  # Ct of eq. 3.42
+    wall: Wall = Wall.DBC
+    periodic_x: float = 0.0  # period length in x [m]; 0: not periodic
+    float32: bool = False
+
+    def __post_init__(self) -> None:
+        enums = {
+            "kernel": Kernel,
+            "viscosity": Viscosity,
+            "density_diffusion": DensityDiffusion,
+            "integrator": Integrator,
+            "wall": Wall,
+        }
+        for name, enum in enums.items():
+            value = getattr(self, name)
+            if not isinstance(value, enum):
+                try:
+                    object.__setattr__(self, name, enum(value))
+                except ValueError:
+                    _fail(name, value, "one of " + ", ".join(e.value for e in enum))
+        if self.dim not in (2, 3):
+            _fail("dim", self.dim, "2 or 3")
+        positive = ("dp", "h_factor", "rho0", "c0", "gamma", "cfl")
+        for name in positive:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                _fail(name, value, "a finite number > 0")
+        non_negative = ("alpha", "nu", "delta", "xsph_eps", "gravity", "periodic_x")
+        for name in non_negative:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                _fail(name, value, "a finite number >= 0")
+        if not 1.0 <= self.h_factor <= 3.0:
+            _fail("h_factor", self.h_factor, "1 <= h/dp <= 3")
+        if self.cfl > 1.0:
+            _fail("cfl", self.cfl, "0 < Ct <= 1")
+        if self.xsph_eps > 1.0:
+            _fail("xsph_eps", self.xsph_eps, "0 <= eps <= 1")
+        if self.delta > 1.0:
+            _fail("delta", self.delta, "0 <= delta <= 1")
+        if not isinstance(self.shepard_every, int) or self.shepard_every < 0:
+            _fail("shepard_every", self.shepard_every, "an integer >= 0 (0 switches it off)")
+        if not isinstance(self.verlet_euler_every, int) or self.verlet_euler_every < 1:
+            _fail("verlet_euler_every", self.verlet_euler_every, "an integer >= 1")
+
+    @property
+    def h(self) -> float:
+        """Smoothing length [m]."""
+        return self.h_factor * self.dp
+
+    @property
+    def support(self) -> float:
+        """Kernel support radius 2h [m] (both kernels have compact support 2h)."""
+        return 2.0 * self.h
+
+    @property
+    def tait_b(self) -> float:
+        """Tait stiffness B = c0^2 rho0 / gamma [Pa] (thesis eq. 3.31)."""
+        return self.c0 * self.c0 * self.rho0 / self.gamma
+
+    @property
+    def particle_mass(self) -> float:
+        return self.rho0 * self.dp**self.dim
+
+    @property
+    def sps(self) -> bool:
+        return self.viscosity is Viscosity.LAMINAR_SPS
+
+    def to_dict(self) -> dict:
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            out[f.name] = value.value if isinstance(value, Enum) else value
+        return out

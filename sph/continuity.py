@@ -1,0 +1,54 @@
+"""Continuity equation and density diffusion, as pair contributions (see sph.momentum
+for the notation: F, dx, dz, r2, vr, inv = 1 / ((r2 + eta2)(rho_i + rho_j))).
+
+* Continuity (thesis eq. 3.21): D_i += m_j v_ij . grad_i W_ij = m_j vr F.
+* Density diffusion, D_i += delta h c0 psi_ij . grad_i W_ij m_j / rho_j, fluid pairs only:
+  - Molteni & Colagrossi (2009): psi_ij = 2 (rho_j - rho_i) x_ji / (r2 + eta2);
+  - Fourtakas et al. (2019): the hydrostatic part is removed first,
+    rho_j - rho_i -> (rho_j - rho_i) - (rho^H_j - rho^H_i),
+    rho^H_j - rho^H_i = rho0 g (z_i - z_j) / c0^2 (the linearised Tait hydrostatic
+    density), so a fluid at rest diffuses nothing.
+  With x_ji . grad_i W_ij = -F r2 the term is
+  -2 delta h c0 (drho) F r2 / (r2 + eta2) m_j / rho_j, and 1/(r2 + eta2) = inv (rho_i+rho_j).
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numba
+
+from sph.config import DensityDiffusion, SolverConfig
+
+_inline = numba.njit(inline="always", fastmath=True)
+
+
+@_inline
+def continuity_pair(mj, f, vr):
+    """m_j v_ij . grad_i W_ij (thesis eq. 3.21)."""
+    return mj * vr * f
+
+
+@lru_cache(maxsize=None)
+def make_density_diffusion(config: SolverConfig):
+    """The density-diffusion pair term, or a no-op returning 0 when it is off."""
+    kind = config.density_diffusion
+    if kind is DensityDiffusion.NONE or config.delta == 0.0:
+
+        @_inline
+        def no_diffusion(mj, f, r2, dz, rho_i, rho_j, inv_rho_j, rho_sum, inv, fluid_j):
+            return 0.0
+
+        return no_diffusion
+
+    coef = -2.0 * config.delta * config.h * config.c0
+    hydro = config.rho0 * config.gravity / (config.c0 * config.c0)
+    if kind is DensityDiffusion.MOLTENI:
+        hydro = 0.0
+
+    @_inline
+    def diffusion(mj, f, r2, dz, rho_i, rho_j, inv_rho_j, rho_sum, inv, fluid_j):
+        """Molteni & Colagrossi (2009) / Fourtakas et al. (2019) delta-SPH term."""
+        drho = (rho_j - rho_i) - hydro * dz
+        return coef * drho * f * r2 * rho_sum * inv * mj * inv_rho_j * fluid_j
+
+    return diffusion

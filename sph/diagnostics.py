@@ -1,0 +1,100 @@
+"""Health checks run at every output time; a failed check stops the run with its cause.
+
+Checks (DESIGN.md): NaN/Inf in position, velocity or density; the largest fluid density
+deviation max |rho/rho0 - 1| against a limit; particles that left the domain box
+(escaped: removed from the active set by the neighbour sort) or that sit behind a wall
+(outside the fluid container, nearer to a wall curve than to an open boundary); the time
+step collapsing below a floor (reported by the step loop itself).
+
+`Health` carries the monitors' values and, when unhealthy, a sentence that says what,
+where (particle index and position) and when.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Health:
+    t: float
+    density_deviation: float
+    n_escaped: int
+    n_through_wall: int
+    ok: bool = True
+    cause: str = ""
+    where: dict = field(default_factory=dict)
+
+
+def _segments(polylines) -> np.ndarray:
+    segs = [np.stack([p[:-1], p[1:]], axis=1) for p in polylines if len(p) > 1]
+    return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
+
+
+def _distance_to_segments(pts: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """Distance of each point (M, 2) to the nearest of the segments (S, 2, 2)."""
+    if segs.shape[0] == 0:
+        return np.full(pts.shape[0], np.inf)
+    a = segs[None, :, 0, :]
+    d = segs[None, :, 1, :] - a
+    rel = pts[:, None, :] - a
+    t = np.clip(np.sum(rel * d, axis=2) / np.maximum(np.sum(d * d, axis=2), 1e-300), 0.0, 1.0)
+    nearest = a + t[..., None] * d
+    return np.sqrt(np.min(np.sum((pts[:, None, :] - nearest) ** 2, axis=2), axis=1))
+
+
+class HealthCheck:
+    """Evaluates `Health` on a state; built once per run from the scene geometry."""
+
+    def __init__(self, *, rho0: float, max_density_deviation: float, container,
+                 wall_lines, open_lines):
+        from matplotlib.path import Path as MplPath
+
+        self.rho0 = rho0
+        self.limit = max_density_deviation
+        self.container = MplPath(np.asarray(container)) if container is not None else None
+        self.wall_segs = _segments(wall_lines)
+        self.open_segs = _segments(open_lines)
+
+    def __call__(self, t: float, state, n: int, n_fluid_total: int) -> Health:
+        pos = state["pos"][:, :n]
+        vel = state["vel"][:, :n]
+        rho = state["rho"][:n]
+        fluid = state["kind"][:n] == 0
+        n_fluid = int(fluid.sum())
+        n_escaped = n_fluid_total - n_fluid
+        bad = ~(np.isfinite(pos).all(axis=0) & np.isfinite(vel).all(axis=0) & np.isfinite(rho))
+        if bad.any():
+            i = int(np.nonzero(bad)[0][0])
+            return Health(t, float("nan"), n_escaped, 0, ok=False,
+                          cause=f"non-finite state (NaN/Inf) in {int(bad.sum())} particles at "
+                                f"t = {t:.6g} s, first particle {i} near {self._fmt(pos[:, i])}",
+                          where={"particle": i, "position": pos[:, i].tolist()})
+        dev = np.abs(rho[fluid] / self.rho0 - 1.0)
+        max_dev = float(dev.max()) if dev.size else 0.0
+        through = self._through_wall(pos[:, fluid])
+        health = Health(t, max_dev, n_escaped, int(through.size))
+        if max_dev > self.limit:
+            i = int(np.nonzero(fluid)[0][int(np.argmax(dev))])
+            health.ok = False
+            health.cause = (f"density deviation {max_dev:.3g} exceeds the limit {self.limit:.3g} "
+                            f"at t = {t:.6g} s, particle {i} at {self._fmt(pos[:, i])}: the flow "
+                            "is too compressible (raise c0 or lower the time step)")
+            health.where = {"particle": i, "position": pos[:, i].tolist()}
+        return health
+
+    def _through_wall(self, pos: np.ndarray) -> np.ndarray:
+        if self.container is None or pos.shape[1] == 0:
+            return np.zeros(0, dtype=int)
+        pts = pos[:2].T
+        outside = np.nonzero(~self.container.contains_points(pts, radius=1e-12))[0]
+        if outside.size == 0:
+            return outside
+        d_wall = _distance_to_segments(pts[outside], self.wall_segs)
+        d_open = _distance_to_segments(pts[outside], self.open_segs)
+        return outside[d_wall < d_open]
+
+    @staticmethod
+    def _fmt(p) -> str:
+        return "(" + ", ".join(f"{v:.4g}" for v in p) + ") m"

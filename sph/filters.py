@@ -1,0 +1,57 @@
+"""Shepard density filter (Shepard 1968; Colagrossi & Landrini 2003; thesis eqs. 3.32-3.33).
+
+Every `shepard_every` steps the fluid density is re-assigned by the zeroth-order
+corrected interpolation
+
+    rho_i = sum_j m_j W_ij / sum_j (m_j / rho_j) W_ij,
+
+over all neighbours (fluid and wall particles: with DBC the walls are part of the
+continuum). The thesis applied it every 30-40 steps.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from sph.config import SolverConfig
+from sph.kernels import make_kernel
+from sph.neighbours import Grid, make_neighbour_functions
+
+
+@lru_cache(maxsize=None)
+def make_shepard(config: SolverConfig, grid: Grid):
+    w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
+    ncx = grid.shape[0]
+    nparts = 2 if grid.period_x > 0.0 else 1
+    row_part = make_neighbour_functions(grid)[2]
+
+    @numba.njit(parallel=True, fastmath=True)
+    def shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, out):
+        x = pos[0]
+        z = pos[1]
+        for i in numba.prange(n):
+            if fluid[i] == 0.0:
+                out[i] = rho[i]
+                continue
+            c = cell[i]
+            ix = c % ncx
+            num = 0.0
+            den = 0.0
+            for r in range(3):
+                base = c + (r - 1) * ncx
+                for part in range(nparts):
+                    lo, hi, sh = row_part(start, base, ix, part)
+                    for jj in range(lo, hi):
+                        j = np.uint64(jj)
+                        dx = x[i] - (x[j] + sh)
+                        dz = z[i] - z[j]
+                        wij = w_kernel(dx * dx + dz * dz) * mass[j]
+                        num += wij
+                        den += wij * inv_rho[j]
+            out[i] = num / den
+        for i in numba.prange(n):
+            rho[i] = out[i]
+
+    return shepard

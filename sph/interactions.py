@@ -1,0 +1,167 @@
+"""The particle-interaction gather loop, built from the configuration's terms.
+
+`make_interactions(config, grid)` returns one njit function that, for every particle i
+(prange, no atomics), walks the contiguous neighbour rows of the cell list and sums
+
+* fluid i:  acceleration (pressure + viscosity [+ SPS]), continuity [+ diffusion],
+            [grad v for SPS], [XSPH sum], and the viscous time-step bound;
+* wall i (DBC, Crespo et al. 2007): only the continuity sum over fluid neighbours, so
+  the wall particle's density (hence pressure) rises as fluid approaches.
+
+Terms that are off are compile-time constants False: numba prunes their branches, so a
+scene without SPS or XSPH compiles and runs none of their code (tests check this).
+
+The inner loop is branch-free (pair kinds are 0/1 factors; out-of-range pairs have zero
+kernel weight) with unsigned neighbour indices, one sqrt and one division per pair
+(DESIGN.md performance notes). The time-step bound max_j |h vr / (r2 + eta2)| of
+eq. 3.44 is replaced by the L4 norm (sum_j mu_ij^4)^(1/4) >= max_j |mu_ij|: it can only
+shorten the step and, unlike a running max, it vectorises.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from sph.config import SolverConfig
+from sph.continuity import continuity_pair, make_density_diffusion
+from sph.kernels import make_kernel
+from sph.momentum import make_viscosity, pressure_pair
+from sph.neighbours import Grid, make_neighbour_functions
+from sph.sps import sps_force_pair
+from sph.xsph import xsph_pair
+
+FLUID = 0
+
+
+@lru_cache(maxsize=None)
+def make_interactions(config: SolverConfig, grid: Grid):
+    if config.dim != 2:
+        raise NotImplementedError("the 3D interaction loop is not built yet (dim=3)")
+    w_kernel, fac_kernel = make_kernel(config.kernel, config.dim, config.h)
+    viscosity = make_viscosity(config)
+    diffusion = make_density_diffusion(config)
+    sps_on = config.sps
+    xsph_on = config.xsph_eps > 0.0
+    h = config.h
+    eta2 = 0.01 * h * h
+    g = config.gravity
+    ncx = grid.shape[0]
+    nparts = 2 if grid.period_x > 0.0 else 1
+    row_part = make_neighbour_functions(grid)[2]
+
+    @numba.njit(parallel=True, fastmath=True, boundscheck=False)
+    def interactions(
+        n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
+        ace, arho, visc_bound, tau, grad_v, xsph,
+    ):
+        x = pos[0]
+        z = pos[1]
+        vx = vel[0]
+        vz = vel[1]
+        for i in numba.prange(n):
+            c = cell[i]
+            ix = c % ncx
+            xi = x[i]
+            zi = z[i]
+            vxi = vx[i]
+            vzi = vz[i]
+            rhoi = rho[i]
+            if fluid[i] == 0.0:
+                # DBC wall particle: continuity with fluid neighbours only
+                dr = 0.0
+                for r in range(3):
+                    base = c + (r - 1) * ncx
+                    for part in range(nparts):
+                        lo, hi, sh = row_part(start, base, ix, part)
+                        for jj in range(lo, hi):
+                            j = np.uint64(jj)
+                            dx = xi - (x[j] + sh)
+                            dz = zi - z[j]
+                            r2 = dx * dx + dz * dz
+                            f = fac_kernel(r2)
+                            vr = (vxi - vx[j]) * dx + (vzi - vz[j]) * dz
+                            dr += continuity_pair(mass[j], f, vr) * fluid[j]
+                arho[i] = dr
+                ace[0, i] = 0.0
+                ace[1, i] = 0.0
+                visc_bound[i] = 0.0
+                continue
+            pri = p_rho2[i]
+            ci = cs[i]
+            ax = 0.0
+            az = 0.0
+            dr = 0.0
+            mu4 = 0.0
+            gxx = 0.0
+            gxz = 0.0
+            gzx = 0.0
+            gzz = 0.0
+            sx = 0.0
+            sz = 0.0
+            txi = 0.0
+            tmi = 0.0
+            tzi = 0.0
+            if sps_on:
+                txi = tau[0, i]
+                tmi = tau[1, i]
+                tzi = tau[2, i]
+            for r in range(3):
+                base = c + (r - 1) * ncx
+                for part in range(nparts):
+                    lo, hi, sh = row_part(start, base, ix, part)
+                    for jj in range(lo, hi):
+                        j = np.uint64(jj)
+                        dx = xi - (x[j] + sh)
+                        dz = zi - z[j]
+                        r2 = dx * dx + dz * dz
+                        f = fac_kernel(r2)
+                        dvx = vxi - vx[j]
+                        dvz = vzi - vz[j]
+                        vr = dvx * dx + dvz * dz
+                        rhoj = rho[j]
+                        mj = mass[j]
+                        rho_sum = rhoi + rhoj
+                        r2eta = r2 + eta2
+                        inv = 1.0 / (r2eta * rho_sum)
+                        px, pz = pressure_pair(mj, f, dx, dz, pri + p_rho2[j])
+                        qx, qz = viscosity(mj, f, dx, dz, r2, dvx, dvz, vr, ci + cs[j], inv)
+                        ax += px + qx
+                        az += pz + qz
+                        fj = fluid[j]
+                        dr += continuity_pair(mj, f, vr) + diffusion(
+                            mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj
+                        )
+                        mu = h * vr * rho_sum * inv
+                        mu2 = mu * mu
+                        mu4 += mu2 * mu2
+                        if sps_on:
+                            tx, tz = sps_force_pair(
+                                mj, f, dx, dz, txi + tau[0, j], tmi + tau[1, j], tzi + tau[2, j]
+                            )
+                            ax += tx
+                            az += tz
+                            vj = mj * inv_rho[j] * f
+                            gxx -= vj * dvx * dx
+                            gxz -= vj * dvx * dz
+                            gzx -= vj * dvz * dx
+                            gzz -= vj * dvz * dz
+                        if xsph_on:
+                            wx, wz = xsph_pair(mj, w_kernel(r2), dvx, dvz, r2eta, inv, fj)
+                            sx += wx
+                            sz += wz
+            ace[0, i] = ax
+            ace[1, i] = az - g
+            arho[i] = dr
+            visc_bound[i] = mu4**0.25
+            if sps_on:
+                grad_v[0, i] = gxx
+                grad_v[1, i] = gxz
+                grad_v[2, i] = gzx
+                grad_v[3, i] = gzz
+            if xsph_on:
+                xsph[0, i] = sx
+                xsph[1, i] = sz
+
+    return interactions

@@ -1,0 +1,60 @@
+"""Momentum equation: pressure gradient and viscous terms, as pair contributions.
+
+Each function returns the acceleration that neighbour j adds to particle i, written with
+grad_i W_ij = F (dx, dz), dx = x_i - x_j, r2 = |x_i - x_j|^2, v_ij = v_i - v_j,
+vr = v_ij . x_ij and the shared reciprocal ``inv = 1 / ((r2 + eta2) (rho_i + rho_j))``
+(one division per pair serves every term), eta2 = 0.01 h^2.
+
+* Pressure (thesis eq. 3.23): a_i += -m_j (P_i / rho_i^2 + P_j / rho_j^2) grad_i W_ij.
+* Artificial viscosity (Monaghan 1992; thesis 3.24-3.25):
+  Pi_ij = -alpha c_ij mu_ij / rho_ij for vr < 0, else 0, mu_ij = h vr / (r2 + eta2),
+  c_ij, rho_ij the pair means; a_i += -m_j Pi_ij grad_i W_ij.
+  With the shared reciprocal: Pi_ij = -alpha (c_i + c_j) h min(vr, 0) inv.
+* Laminar viscosity (Lo & Shao 2002; thesis 3.27):
+  a_i += m_j 4 nu0 (x_ij . grad_i W_ij) / ((rho_i + rho_j)(r2 + eta2)) v_ij
+       = m_j 4 nu0 F r2 inv v_ij.
+The SPS turbulence stress term (thesis 3.28-3.30) lives in `sph.sps`.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numba
+
+from sph.config import SolverConfig, Viscosity
+
+_inline = numba.njit(inline="always", fastmath=True)
+
+
+@_inline
+def pressure_pair(mj, f, dx, dz, p_rho2_sum):
+    """-m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W (thesis eq. 3.23)."""
+    s = -mj * p_rho2_sum * f
+    return s * dx, s * dz
+
+
+@lru_cache(maxsize=None)
+def make_viscosity(config: SolverConfig):
+    """The viscous pair term the configuration asks for (artificial or laminar)."""
+    h = config.h
+    if config.viscosity is Viscosity.ARTIFICIAL:
+        alpha_h = config.alpha * h
+
+        @_inline
+        def artificial(mj, f, dx, dz, r2, dvx, dvz, vr, c_sum, inv):
+            """Monaghan (1992) artificial viscosity, thesis eqs. 3.24-3.25."""
+            pi_ij = -alpha_h * c_sum * min(vr, 0.0) * inv
+            s = -mj * pi_ij * f
+            return s * dx, s * dz
+
+        return artificial
+
+    four_nu = 4.0 * config.nu
+
+    @_inline
+    def laminar(mj, f, dx, dz, r2, dvx, dvz, vr, c_sum, inv):
+        """Lo & Shao (2002) laminar viscosity, thesis eq. 3.27."""
+        s = mj * four_nu * f * r2 * inv
+        return s * dvx, s * dvz
+
+    return laminar

@@ -1,0 +1,222 @@
+"""Run the SPH solver on a scene geometry: sample, compile, advance, probe, write.
+
+`simulate(geometry, config, options)` is the solver's single entry point. It writes into
+``options.out_dir``:
+
+* ``config.json``         the resolved solver configuration and run options;
+* ``probes.csv``          the probe series (`geometry.series` format; `.partial` while
+                          running, rewritten atomically at the end);
+* ``vtk/particles.pvd``   plus one ``particles_NNNNN.vtp`` per frame;
+* ``vtk/last_good.vtp``   when the run goes unstable: the last state that passed the
+                          health checks;
+
+and returns `SphResult` (counts, timings, stability) for the caller's summary.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from geometry.model import BoundaryKind, RegionKind, SceneGeometry
+from geometry.particles import sample_particles
+from geometry.series import SeriesWriter, atomic_write, probe_to_dict
+from sph.config import SolverConfig
+from sph.diagnostics import HealthCheck
+from sph.initial import hydrostatic_initial_density
+from sph.neighbours import make_grid
+from sph.output import FrameWriter, write_vtp
+from sph.particles import allocate_state
+from sph.probes import ProbeSampler
+from sph.step import ARRAY_ARGS, DT_COLLAPSE, make_step
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunOptions:
+    end_time: float
+    out_dir: Path
+    output_interval: float  # probes and health checks
+    frame_every: int = 10  # a VTK frame every this many outputs (0: first and last only)
+    max_density_deviation: float = 0.1
+    progress: bool = True
+    label: str = "sph"
+
+
+@dataclass
+class SphResult:
+    n_particles: int
+    n_fluid: int
+    n_steps: int
+    t_end: float
+    wall_time_s: float
+    cpu_time_s: float
+    compile_time_s: float
+    peak_memory_mb: float
+    state_memory_bytes: int
+    stable: bool
+    cause: str = ""
+    where: dict = field(default_factory=dict)
+    monitors: dict = field(default_factory=dict)
+    series_path: Path | None = None
+    stages: tuple[str, ...] = ()
+
+    @property
+    def particle_steps_per_s(self) -> float:
+        run = self.wall_time_s - self.compile_time_s
+        return self.n_particles * self.n_steps / run if run > 0 else float("nan")
+
+
+def _bodies(geometry: SceneGeometry):
+    solids = [i for i, r in enumerate(geometry.regions) if r.kind == RegionKind.SOLID]
+    nb = max(len(geometry.regions), 1)
+    velocity = np.zeros((nb, 2))
+    travel = np.zeros(nb)
+    for i in solids:
+        r = geometry.regions[i]
+        velocity[i] = r.velocity
+        travel[i] = r.travel if math.isfinite(r.travel) else 1e30
+    return velocity, travel, np.zeros(nb), np.zeros((nb, 2))
+
+
+class _Progress:
+    """tqdm bar on a terminal; plain log lines (every ~10 %) otherwise."""
+
+    def __init__(self, end_time: float, enabled: bool, label: str):
+        self.end = end_time
+        self.enabled = enabled
+        self.label = label
+        self.tty = sys.stderr.isatty()
+        self.bar = None
+        self.next_log = 0.1
+        self.t0 = time.perf_counter()
+        if enabled and self.tty:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=end_time, unit="s(sim)", desc=label, leave=False,
+                            bar_format="{desc}: {n:.4f}/{total:.4f} s sim |{bar}| {elapsed}<{remaining} {postfix}")
+
+    def update(self, t: float, steps: int):
+        if not self.enabled:
+            return
+        rate = steps / max(time.perf_counter() - self.t0, 1e-9)
+        if self.bar is not None:
+            self.bar.n = min(t, self.end)
+            self.bar.set_postfix_str(f"{rate:.0f} steps/s")
+            return
+        frac = t / self.end
+        if frac >= self.next_log or t >= self.end:
+            elapsed = time.perf_counter() - self.t0
+            eta = elapsed * (1.0 - frac) / max(frac, 1e-9)
+            print(f"[{self.label}] t = {t:.4f}/{self.end:.4f} s, {steps} steps, "
+                  f"{rate:.0f} steps/s, ETA {eta:.0f} s", file=sys.stderr, flush=True)
+            self.next_log = math.floor(frac * 10 + 1) / 10
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions) -> SphResult:
+    wall0 = time.perf_counter()
+    cpu0 = time.process_time()
+    out = Path(options.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    particles = sample_particles(geometry, config.dp)
+    xmin, zmin, xmax, zmax = geometry.bbox
+    grid = make_grid(2, (xmin, zmin), (xmax, zmax), config.support, config.periodic_x)
+    rho = hydrostatic_initial_density(config, particles.pos, particles.kind)
+    state = allocate_state(config, grid, particles.pos, particles.kind, particles.body, rho)
+    n = state.n
+    n_fluid = int(np.sum(particles.kind == 0))
+    plan = make_step(config, grid)
+    bodies = _bodies(geometry)
+    args = [state[k] for k in ARRAY_ARGS]
+    resolved = json.dumps({
+        "solver": config.to_dict(),
+        "options": {"end_time": options.end_time, "output_interval": options.output_interval,
+                    "frame_every": options.frame_every,
+                    "max_density_deviation": options.max_density_deviation},
+        "n_particles": n, "stages": list(plan.stages),
+    }, indent=2)
+    atomic_write(out / "config.json", lambda fh: fh.write(resolved))
+
+    dt_floor = 1e-4 * config.cfl * config.h / config.c0
+    sampler = ProbeSampler(config, grid, geometry.probes, z_limit=zmax)
+    health = HealthCheck(
+        rho0=config.rho0, max_density_deviation=options.max_density_deviation,
+        container=geometry.domain_polygon,
+        wall_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.WALL)],
+        open_lines=[b.points for b in geometry.boundaries_of(
+            BoundaryKind.ATMOSPHERE, BoundaryKind.INLET, BoundaryKind.OUTLET)],
+    )
+    frames = FrameWriter(out / "vtk")
+    meta = {"solver": "sph", "scene": geometry.scene, "dp": config.dp,
+            "probes": json.dumps([probe_to_dict(p) for p in geometry.probes])}
+
+    # compile (and take the first neighbour sort) with a zero-length advance
+    tc = time.perf_counter()
+    t, _, n, _, _ = plan.advance(0.0, 0.0, 0, dt_floor, 0, n, *args, *bodies)  # runs no step
+    n = plan.refresh(n, *args)
+    compile_time = time.perf_counter() - tc
+
+    steps = 0
+    stable, cause, where = True, "", {}
+    monitors = {"max_density_deviation": 0.0, "max_escaped": 0, "max_through_wall": 0,
+                "min_dt": float("inf")}
+    last_good = None
+    progress = _Progress(options.end_time, options.progress, options.label)
+    n_out = int(round(options.end_time / options.output_interval))
+    series_path = out / "probes.csv"
+    with SeriesWriter(series_path, sampler.names, meta) as writer:
+        for k in range(n_out + 1):
+            t_target = min(k * options.output_interval, options.end_time)
+            t, s, n, status, dt = plan.advance(t, t_target, 2**62, dt_floor, steps, n, *args, *bodies)
+            steps += s
+            if s:
+                monitors["min_dt"] = min(monitors["min_dt"], dt)
+            if status == DT_COLLAPSE:
+                stable = False
+                cause = (f"time step collapsed below {dt_floor:.3g} s at t = {t:.6g} s "
+                         f"(step {steps}): forces or sound speed blew up")
+                break
+            n = plan.refresh(n, *args)  # cell list and pressure at the current positions
+            h = health(t, state, n, n_fluid)
+            monitors["max_density_deviation"] = max(monitors["max_density_deviation"], h.density_deviation)
+            monitors["max_escaped"] = max(monitors["max_escaped"], h.n_escaped)
+            monitors["max_through_wall"] = max(monitors["max_through_wall"], h.n_through_wall)
+            if not h.ok:
+                stable, cause, where = False, h.cause, h.where
+                break
+            writer.append(t, sampler.sample(state, n))
+            last_good = {name: state[name][..., :n].copy() for name in ("pos", "vel", "rho", "press", "mass", "kind")}
+            if k == 0 or k == n_out or (options.frame_every and k % options.frame_every == 0):
+                frames.write(t, state, n)
+            progress.update(t, steps)
+        if not stable:
+            writer.close()  # keep what was measured up to the last good output
+    progress.close()
+    if not stable and last_good is not None:
+        write_vtp(out / "vtk" / "last_good.vtp", _Frozen(last_good), last_good["rho"].size)
+    wall = time.perf_counter() - wall0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return SphResult(
+        n_particles=state.n, n_fluid=n_fluid, n_steps=steps, t_end=t,
+        wall_time_s=wall, cpu_time_s=time.process_time() - cpu0, compile_time_s=compile_time,
+        peak_memory_mb=peak, state_memory_bytes=state.nbytes, stable=stable, cause=cause,
+        where=where, monitors=monitors, series_path=series_path, stages=plan.stages,
+    )
+
+
+class _Frozen:
+    def __init__(self, arrays):
+        self.arrays = arrays
+
+    def __getitem__(self, name):
+        return self.arrays[name]

@@ -1,0 +1,51 @@
+"""Sub-particle-scale (SPS) turbulence, Dalrymple & Rogers (2006); thesis eqs. 3.28-3.30.
+
+Force (3.28):  (1/rho) div tau |_i = sum_j m_j (tau_j / rho_j^2 + tau_i / rho_i^2) . grad_i W.
+Stress (3.29): tau_ab / rho = nu_t (2 S_ab - 2/3 S_kk delta_ab) - 2/3 C_l Dl^2 |S|^2 delta_ab,
+  nu_t = (C_s Dl)^2 |S|, |S| = sqrt(2 S_ab S_ab), S the strain-rate tensor, Dl = dp,
+  C_s = 0.12, C_l = 0.0066.
+The velocity gradient is gathered in the force loop itself,
+  grad v_i = -sum_j (m_j / rho_j) v_ij (x) grad_i W_ij,
+and the stress is updated from it after the loop (lagged by one force evaluation, as in
+DualSPHysics). Only a scene that asks for SPS gets these arrays and this pass.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numba
+
+from sph.config import SolverConfig
+
+#: Arrays that exist only when SPS is on: tau / rho^2 (xx, xz, zz) and grad v (4 terms).
+SPS_ARRAYS = ("tau", "grad_v")
+
+
+@lru_cache(maxsize=None)
+def make_sps_stress(config: SolverConfig):
+    """njit pass: tau/rho^2 from the gathered velocity gradient (thesis eq. 3.29)."""
+    smag = (config.sps_cs * config.dp) ** 2
+    blin = (2.0 / 3.0) * config.sps_cl * config.dp**2
+
+    @numba.njit(parallel=True, fastmath=True)
+    def sps_stress(n, grad_v, inv_rho, fluid, tau):
+        for i in numba.prange(n):
+            sxx = grad_v[0, i]
+            szz = grad_v[3, i]
+            sxz = 0.5 * (grad_v[1, i] + grad_v[2, i])
+            s2 = 2.0 * (sxx * sxx + szz * szz + 2.0 * sxz * sxz)  # 2 S:S
+            nu_t = smag * (s2**0.5)
+            iso = -(2.0 / 3.0) * nu_t * (sxx + szz) - blin * s2
+            k = inv_rho[i] * fluid[i]  # tau/rho -> tau/rho^2; walls carry no stress
+            tau[0, i] = k * (2.0 * nu_t * sxx + iso)
+            tau[1, i] = k * (2.0 * nu_t * sxz)
+            tau[2, i] = k * (2.0 * nu_t * szz + iso)
+
+    return sps_stress
+
+
+@numba.njit(inline="always", fastmath=True)
+def sps_force_pair(mj, f, dx, dz, txx, txz, tzz):
+    """m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W (thesis 3.28); t** are the sums."""
+    s = mj * f
+    return s * (txx * dx + txz * dz), s * (txz * dx + tzz * dz)

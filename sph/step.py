@@ -1,0 +1,166 @@
+"""The time step, built from the configuration's needs, and the loop that advances it.
+
+`make_step(config, grid)` composes the stage functions of the physics modules into one
+njit `advance` that runs steps until a stop time, with no Python in between:
+
+    neighbour update   assign cells, counting sort, reorder carried arrays by cell
+    interactions       eos -> gather loop (-> SPS stress)        [predictor stage]
+    time step          dt = Ct min(dt_f, dt_cv)
+    body motion        prescribed gate velocity for this step
+    update             symplectic predictor, eos, interactions, corrector  |  Verlet
+    filter             Shepard every N steps (only when asked for)
+
+Each optional stage is a closure constant: a configuration without SPS, XSPH, Shepard or
+Verlet never references (hence never compiles) their functions. `StepPlan.stages` names
+what was built, so tests can check that nothing unasked-for is there.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numba
+
+from sph.boundaries import body_velocities
+from sph.config import Integrator, SolverConfig
+from sph.eos import make_eos
+from sph.filters import make_shepard
+from sph.integrators import make_symplectic, make_verlet
+from sph.interactions import make_interactions
+from sph.neighbours import Grid, gather_1d, gather_rows, make_neighbour_functions
+from sph.sps import make_sps_stress
+from sph.timestep import make_time_step
+
+OK = 0
+DT_COLLAPSE = 1
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    advance: object  # the njit loop
+    refresh: object  # njit: neighbour sort + eos at the current positions, no step
+    stages: tuple[str, ...]  # names of the stages compiled into it
+
+
+# The argument order of `advance` after (t, t_stop, max_steps, dt_floor, step0, n):
+ARRAY_ARGS = (
+    "pos", "vel", "rho", "mass", "kind", "body", "fluid", "press", "p_rho2", "cs",
+    "inv_rho", "ace", "arho", "visc_bound", "cell", "order", "start", "scratch_rows",
+    "scratch_f8", "scratch_i8", "scratch_i16", "pos0", "vel0", "rho0", "vel_m1", "rho_m1",
+    "tau", "grad_v", "xsph", "rho_filtered",
+)
+
+
+@lru_cache(maxsize=None)
+def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
+    assign_cells, counting_sort, _ = make_neighbour_functions(grid)
+    eos = make_eos(config)
+    interactions = make_interactions(config, grid)
+    time_step = make_time_step(config)
+    ncells = grid.ncells
+    symplectic = config.integrator is Integrator.SYMPLECTIC
+    sps_on = config.sps
+    shepard_every = config.shepard_every
+    shepard_on = shepard_every > 0
+    euler_every = config.verlet_euler_every
+    stages = ["neighbours", "eos", "interactions", "time_step", "bodies"]
+    if symplectic:
+        predictor, corrector = make_symplectic(config)
+        verlet = None
+        stages += ["symplectic"]
+    else:
+        verlet = make_verlet(config)
+        predictor = corrector = None
+        stages += ["verlet"]
+    sps_stress = make_sps_stress(config) if sps_on else None
+    if sps_on:
+        stages.append("sps")
+    if config.xsph_eps > 0.0:
+        stages.append("xsph")
+    shepard = make_shepard(config, grid) if shepard_on else None
+    if shepard_on:
+        stages.append("shepard")
+
+    @numba.njit
+    def reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
+                scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau):
+        assign_cells(n, pos, cell)
+        counting_sort(n, cell, start, order)
+        gather_rows(pos, order, n, scratch_rows)
+        gather_rows(vel, order, n, scratch_rows)
+        gather_1d(rho, order, n, scratch_f8)
+        gather_1d(mass, order, n, scratch_f8)
+        gather_1d(fluid, order, n, scratch_f8)
+        gather_1d(kind, order, n, scratch_i8)
+        gather_1d(body, order, n, scratch_i16)
+        if not symplectic:
+            gather_rows(vel_m1, order, n, scratch_rows)
+            gather_1d(rho_m1, order, n, scratch_f8)
+        if sps_on:
+            gather_rows(tau, order, n, scratch_rows)
+        n_active = start[ncells]
+        assign_cells(n_active, pos, cell)
+        return n_active
+
+    @numba.njit
+    def forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
+               ace, arho, visc_bound, tau, grad_v, xsph):
+        eos(n, rho, press, p_rho2, cs, inv_rho)
+        interactions(n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
+                     ace, arho, visc_bound, tau, grad_v, xsph)
+        if sps_on:
+            sps_stress(n, grad_v, inv_rho, fluid, tau)
+
+    @numba.njit
+    def advance(t, t_stop, max_steps, dt_floor, step0, n,
+                pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
+                inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
+                scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
+                tau, grad_v, xsph, rho_filtered,
+                body_velocity, body_travel, body_moved, body_vel_now):
+        steps = 0
+        status = OK
+        dt = 0.0
+        while t < t_stop and steps < max_steps:
+            n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
+                        scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
+            forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
+                   ace, arho, visc_bound, tau, grad_v, xsph)
+            dt = time_step(n, ace, cs, visc_bound, fluid)
+            if not dt >= dt_floor:  # also catches NaN
+                status = DT_COLLAPSE
+                break
+            if t + dt > t_stop:
+                dt = t_stop - t
+            body_velocities(body_velocity, body_travel, body_moved, dt, body_vel_now)
+            if symplectic:
+                predictor(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
+                          pos0, vel0, rho0)
+                forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell,
+                       start, ace, arho, visc_bound, tau, grad_v, xsph)
+                corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
+                          pos0, vel0, rho0)
+            else:
+                k = step0 + steps
+                euler = k == 0 or (k + 1) % euler_every == 0
+                verlet(n, dt, euler, pos, vel, rho, ace, arho, xsph, kind, body,
+                       body_vel_now, vel_m1, rho_m1)
+            t += dt
+            steps += 1
+            if shepard_on:
+                if (step0 + steps) % shepard_every == 0:
+                    eos(n, rho, press, p_rho2, cs, inv_rho)
+                    shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, rho_filtered)
+        return t, steps, n, status, dt
+
+    @numba.njit
+    def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
+                inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
+                scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
+                tau, grad_v, xsph, rho_filtered):
+        n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
+                    scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
+        eos(n, rho, press, p_rho2, cs, inv_rho)
+        return n
+
+    return StepPlan(advance=advance, refresh=refresh, stages=tuple(stages))
