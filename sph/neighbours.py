@@ -97,6 +97,8 @@ def make_neighbour_functions(grid: Grid):
             if periodic:
                 if x < x0:
                     x += period
+                    if x >= x0 + period:  # x0 - tiny + period rounds to x0 + period
+                        x = x0
                 elif x >= x0 + period:
                     x -= period
                 pos[0, i] = x

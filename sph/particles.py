@@ -53,7 +53,10 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         "pos": np.ascontiguousarray(pos, dtype=f8).copy(),
         "vel": np.zeros((dim, n), f8),
         "rho": np.ascontiguousarray(rho, dtype=f8).copy(),
-        "mass": np.full(n, config.particle_mass, f8),
+        # consistent start: m_i = rho_i dp^dim (fluid at its hydrostatic density fills its
+        # lattice cell), walls m = rho0 dp^dim; a constant mass with a hydrostatic density
+        # biases the settled pressure by ~ 2 (rho - rho0)/rho0 (measured: +2.6 % at c0 = 10 sqrt(gH))
+        "mass": np.where(np.asarray(kind) == ParticleKind.FLUID, rho, config.rho0).astype(f8) * config.dp**dim,
         "kind": np.ascontiguousarray(kind, dtype=np.int8).copy(),
         "body": np.ascontiguousarray(body, dtype=np.int16).copy(),
         "fluid": (np.asarray(kind) == ParticleKind.FLUID).astype(f8),

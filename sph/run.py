@@ -38,6 +38,9 @@ from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, DT_COLLAPSE, make_step
 
 
+WALL_LAYERS = 3  # DBC layers (Crespo et al. 2007): the wall is at least one support 2h deep
+
+
 @dataclass(frozen=True, kw_only=True)
 class RunOptions:
     end_time: float
@@ -128,8 +131,13 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     cpu0 = time.process_time()
     out = Path(options.out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    particles = sample_particles(geometry, config.dp)
+    particles = sample_particles(geometry, config.dp, n_layers=WALL_LAYERS)
+    # the grid covers the geometry's box plus the wall layers and a support radius
+    margin = (WALL_LAYERS + 1) * config.dp + config.support
     xmin, zmin, xmax, zmax = geometry.bbox
+    zmin, zmax = zmin - margin, zmax + margin
+    if config.periodic_x == 0.0:  # a periodic grid spans exactly one period in x
+        xmin, xmax = xmin - margin, xmax + margin
     grid = make_grid(2, (xmin, zmin), (xmax, zmax), config.support, config.periodic_x)
     rho = hydrostatic_initial_density(config, particles.pos, particles.kind)
     state = allocate_state(config, grid, particles.pos, particles.kind, particles.body, rho)

@@ -120,16 +120,18 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 body_velocity, body_travel, body_moved, body_vel_now):
         steps = 0
         status = OK
-        dt = 0.0
+        dt_min = 1.0e300  # smallest stability step of this call (before any shortening to t_stop)
         while t < t_stop and steps < max_steps:
             n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                         scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
             forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
                    ace, arho, visc_bound, tau, grad_v, xsph)
-            dt = time_step(n, ace, cs, visc_bound, fluid)
-            if not dt >= dt_floor:  # also catches NaN
+            dt_cfl = time_step(n, ace, cs, visc_bound, fluid)
+            if not dt_cfl >= dt_floor:  # also catches NaN
                 status = DT_COLLAPSE
                 break
+            dt = dt_cfl
+            dt_min = min(dt_min, dt_cfl)
             if t + dt > t_stop:
                 dt = t_stop - t
             body_velocities(body_velocity, body_travel, body_moved, dt, body_vel_now)
@@ -151,7 +153,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 if (step0 + steps) % shepard_every == 0:
                     eos(n, rho, press, p_rho2, cs, inv_rho)
                     shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, rho_filtered)
-        return t, steps, n, status, dt
+        return t, steps, n, status, dt_min
 
     @numba.njit
     def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,

@@ -1,0 +1,97 @@
+"""One benchmark run: a resolved `RunSpec` -> solver -> probe series -> metrics ->
+summary.json. The only place that calls the solvers (each through its own public
+entry), so both are judged by the same metric code.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from benchmarks.scenes import RunSpec, SceneError, Series
+from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
+from benchmarks.summary import now, write_summary
+from geometry.series import read_series
+
+
+def solver_params(solver: str):
+    if solver == "sph":
+        return SPH_PARAMS
+    if solver == "openfoam":
+        from foam_cases.options import FOAM_PARAMS  # noqa: PLC0415 (optional layer)
+
+        return FOAM_PARAMS
+    raise SceneError(f"--solver={solver!r} is not allowed: one of sph, openfoam")
+
+
+def check_writable(out_dir: Path) -> Path:
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SceneError(f"--out={str(out)!r} is not allowed: cannot create it ({err.strerror})") from None
+    if not os.access(out, os.W_OK):
+        raise SceneError(f"--out={str(out)!r} is not allowed: the folder is not writable")
+    return out
+
+
+def run(spec: RunSpec, out_dir: Path, *, progress: bool = True) -> dict:
+    """Run ``spec`` into ``out_dir`` and return the summary record (also written)."""
+    out = check_writable(out_dir)
+    started = now()
+    scene = spec.scene
+    if spec.solver == "sph":
+        config = sph_config(spec.solver_options, dp=spec.dp, reference_depth=scene.reference_depth(spec.params))
+        geometry = scene.build_geometry(spec.params, out / "geometry")
+        record = _run_sph(spec, geometry, config, out, progress)
+    else:
+        geometry = scene.build_geometry(spec.params, out / "geometry")
+        record = _run_openfoam(spec, geometry, out, progress)
+    record.update({"started": started, "finished": now()})
+    metrics = {}
+    series_path = out / "probes.csv"
+    if series_path.exists():
+        _, t, cols = read_series(series_path)
+        if t.size >= 2:
+            try:
+                metrics = scene.metrics(spec.params, Series(t, cols), spec.dp)
+            except ValueError as err:
+                record["metrics_error"] = str(err)
+    write_summary(out, record, metrics)
+    record["metrics"] = {k: m.to_dict() for k, m in metrics.items()}
+    return record
+
+
+def _base_record(spec: RunSpec) -> dict:
+    rec = spec.record()
+    return {"scene": rec["scene"], "solver": rec["solver"], "preset": rec["preset"],
+            "resolution": rec["resolution"], "dp": rec["dp"], "parameters": rec}
+
+
+def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool) -> dict:
+    from sph.run import RunOptions, simulate  # noqa: PLC0415 (numba import is slow)
+
+    options = RunOptions(end_time=spec.end_time, out_dir=out, output_interval=spec.output_interval,
+                         frame_every=10, progress=progress, label=f"{spec.scene.name}/{spec.preset}")
+    res = simulate(geometry, config, options)
+    rec = _base_record(spec)
+    rec.update({
+        "c0": config.c0, "h": config.h, "stages": list(res.stages),
+        "n_particles": res.n_particles, "n_fluid": res.n_fluid, "n_steps": res.n_steps,
+        "t_end": res.t_end, "wall_time_s": res.wall_time_s, "cpu_time_s": res.cpu_time_s,
+        "compile_time_s": res.compile_time_s, "peak_memory_mb": res.peak_memory_mb,
+        "state_memory_bytes": res.state_memory_bytes,
+        "particle_steps_per_s": res.particle_steps_per_s, "stable": res.stable,
+        "cause": res.cause or None, "where": res.where, "monitors": res.monitors,
+        "files": {"probes": "probes.csv", "frames": "vtk/particles.pvd", "config": "config.json",
+                  "geometry": f"geometry/{geometry.scene}.msh",
+                  **({"last_good": "vtk/last_good.vtp"} if not res.stable else {})},
+    })
+    return rec
+
+
+def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
+    from foam_cases.run import run_scene_case  # noqa: PLC0415
+
+    rec = _base_record(spec)
+    rec.update(run_scene_case(geometry, spec, out, progress=progress))
+    return rec

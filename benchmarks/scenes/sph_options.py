@@ -1,0 +1,51 @@
+"""SPH solver parameters a scene run accepts through ``--set`` (beside the scene's own),
+and their translation into `sph.config.SolverConfig`.
+
+The speed of sound is c0 = c0_coefficient * sqrt(g H) with the scene's reference depth H
+(thesis eq. 3.31 and the DualSPHysics ``coefsound`` convention), unless ``c0`` is given.
+"""
+from __future__ import annotations
+
+import math
+
+from benchmarks.scenes.params import Param, SceneError
+from sph.config import (ConfigError, DensityDiffusion, Integrator, Kernel, SolverConfig,
+                        Viscosity, Wall)
+
+
+def _values(enum) -> tuple[str, ...]:
+    return tuple(e.value for e in enum)
+
+
+SPH_PARAMS: tuple[Param, ...] = (
+    Param("kernel", str, Kernel.WENDLAND_C2.value, doc="smoothing kernel", choices=_values(Kernel)),
+    Param("h_factor", float, math.sqrt(2.0), doc="h / dp", lo=1.0, hi=3.0),
+    Param("c0_coefficient", float, 10.0, doc="c0 = coefficient * sqrt(g H), H the scene's reference depth",
+          lo=1.0, hi=1000.0),
+    Param("c0", float, 0.0, "m/s", "speed of sound; 0: from c0_coefficient", lo=0.0, hi=1.0e4),
+    Param("viscosity", str, Viscosity.ARTIFICIAL.value, doc="viscous term", choices=_values(Viscosity)),
+    Param("alpha", float, 0.01, doc="artificial viscosity coefficient (thesis 3.24)", lo=0.0, hi=1.0),
+    Param("nu", float, 1.0e-6, "m2/s", "kinematic viscosity (laminar_sps)", lo=0.0, hi=1.0),
+    Param("density_diffusion", str, DensityDiffusion.FOURTAKAS.value, doc="density diffusion term",
+          choices=_values(DensityDiffusion)),
+    Param("delta", float, 0.1, doc="density diffusion coefficient", lo=0.0, hi=1.0),
+    Param("shepard_every", int, 0, "steps", "Shepard density filter period; 0: off", lo=0, hi=10000),
+    Param("xsph_eps", float, 0.0, doc="XSPH coefficient (thesis 3.34); 0: off", lo=0.0, hi=1.0),
+    Param("integrator", str, Integrator.SYMPLECTIC.value, doc="time integration", choices=_values(Integrator)),
+    Param("verlet_euler_every", int, 40, "steps", "Verlet: an Euler step every N steps", lo=1, hi=10000),
+    Param("cfl", float, 0.2, doc="Courant coefficient Ct (thesis 3.42)", lo=0.0, hi=1.0, lo_open=True),
+    Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
+)
+
+
+def sph_config(options: dict, *, dp: float, reference_depth: float, gravity: float = 9.81,
+               periodic_x: float = 0.0) -> SolverConfig:
+    """SolverConfig from resolved SPH options; SceneError if the combination is invalid."""
+    c0 = options["c0"] or options["c0_coefficient"] * math.sqrt(gravity * reference_depth)
+    kwargs = {k: options[k] for k in (
+        "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
+        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall")}
+    try:
+        return SolverConfig(dim=2, dp=dp, c0=c0, gravity=gravity, periodic_x=periodic_x, **kwargs)
+    except ConfigError as err:
+        raise SceneError(str(err)) from None
