@@ -70,7 +70,7 @@ def _cmd_run(a) -> int:
     if spec.solver == "sph":  # all SPH values checked before numba is touched
         from benchmarks.scenes.sph_options import sph_config  # noqa: PLC0415
 
-        sph_config(spec.solver_options, dp=spec.dp, reference_depth=scene.reference_depth(spec.params))
+        sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
     out = check_writable(Path(a.out))
     record = run(spec, out, progress=not a.quiet)
     _print_result(record, out)

@@ -40,7 +40,7 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True) -> dict:
     started = now()
     scene = spec.scene
     if spec.solver == "sph":
-        config = sph_config(spec.solver_options, dp=spec.dp, reference_depth=scene.reference_depth(spec.params))
+        config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
         geometry = scene.build_geometry(spec.params, out / "geometry")
         record = _run_sph(spec, geometry, config, out, progress)
     else:

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 class DepthGauge:
     """Water depth on the vertical line x between z_bed and z_top [m].
 
-    SPH: the surface is the highest z where the kernel-interpolated density
-    sum_j m_j W(x - x_j) falls to half the reference density (half a particle's mass per
-    particle volume, as DualSPHysics's gauges and the thesis do); depth = z_s - z_bed.
+    Both solvers report the water volume per unit length of the line (the clear-water
+    depth): OpenFOAM int alpha.water dz, SPH int rho_I dz / rho0 with the
+    kernel-interpolated fluid density rho_I = sum_j m_j W(x - x_j) (sph/probes.py).
     """
 
     name: str

@@ -2,10 +2,14 @@
 
 * Depth gauge / depth profile: along the vertical line at x the kernel-interpolated
   density of the fluid, rho_I(z) = sum_j m_j W(x - x_j, z - z_j), is sampled every
-  dp/4 from the bed up; the free surface is the highest z where rho_I falls to half the
-  reference density (rho_I = rho0/2: half a particle's mass per particle volume), found
-  by linear interpolation between samples (DualSPHysics's gauges; the thesis's
-  half-mass rule). depth = z_s - z_bed, 0 where the line is dry.
+  dp/4 from one kernel support below the bed up. The depth is the water volume per unit
+  length of the line, depth = int rho_I dz / rho0 (trapezoid rule): the same quantity
+  as OpenFOAM's int alpha.water dz, so both solvers' depths mean one thing; an air
+  cavity under an overturning jet or in a roller does not count as water (it is the
+  clear-water depth of the momentum balance). Because every fluid particle's kernel
+  integrates to its mass, the integral needs no wall correction near the bed.
+  The half-mass surface (highest z where rho_I = rho0/2, the thesis's and
+  DualSPHysics's gauge rule) is `surface_height`, kept for surface elevations.
 * Pressure sensor: Shepard-normalised interpolation of the fluid pressure,
   P(x) = sum_j P_j V_j W / sum_j V_j W over fluid neighbours, V_j = m_j / rho_j;
   0 when no fluid is within the kernel support.
@@ -108,7 +112,7 @@ class ProbeSampler:
             else:
                 continue
             top = min(probe.z_top, z_limit)
-            z = np.arange(probe.z_bed, top + spacing, spacing)
+            z = np.arange(probe.z_bed - config.support, top + spacing, spacing)
             for name, x in stations:
                 self.lines.append((name, x, probe.z_bed, z))
         pts = [np.stack([np.full(z.size, x), z]) for _, x, _, z in self.lines]
@@ -127,10 +131,9 @@ class ProbeSampler:
                           state["press"], state["fluid"], state["start"])
         values: dict[str, float] = {}
         k = 0
-        half = 0.5 * self.config.rho0
-        for name, _x, z_bed, z in self.lines:
-            zs = surface_height(z, out[0, k:k + z.size], half)
-            values[name] = 0.0 if np.isnan(zs) else max(zs - z_bed, 0.0)
+        inv_rho0 = 1.0 / self.config.rho0
+        for name, _x, _z_bed, z in self.lines:
+            values[name] = float(np.trapezoid(out[0, k:k + z.size], z)) * inv_rho0
             k += z.size
         for name, *_ in self.sensors:
             s_v, s_p = out[1, k], out[2, k]

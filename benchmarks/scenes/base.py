@@ -8,6 +8,7 @@ compiled or meshed.
 """
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +22,7 @@ from geometry.model import SceneGeometry
 
 RESOLUTIONS = ("ci", "coarse", "medium", "fine")
 SOLVERS = ("sph", "openfoam")
+G = 9.81
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,11 @@ class Scene(ABC):
 
     @abstractmethod
     def reference_depth(self, p: dict[str, Any]) -> float:
-        """H of c0 = c0_coefficient sqrt(g H) [m]."""
+        """The scene's depth scale H [m] (largest water depth)."""
+
+    def reference_velocity(self, p: dict[str, Any]) -> float:
+        """U of c0 = c0_coefficient U [m/s]: the largest velocity expected; sqrt(g H) here."""
+        return math.sqrt(G * self.reference_depth(p))
 
     def reference_length(self, p: dict[str, Any]) -> float:
         """The length a resolution divides: dp = reference_length / cells[resolution]."""

@@ -151,6 +151,10 @@ class DamBreak(Scene):
     def reference_depth(self, p):
         return p["column_height"]
 
+    def reference_velocity(self, p):
+        """Ritter's dry-bed front speed 2 sqrt(g H): the fastest water of a dam break."""
+        return 2.0 * math.sqrt(G * p["column_height"])
+
     def build_geometry(self, p, out_dir: Path | None):
         gate = None
         if p["gate_speed"] > 0:

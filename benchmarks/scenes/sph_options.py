@@ -1,8 +1,11 @@
 """SPH solver parameters a scene run accepts through ``--set`` (beside the scene's own),
 and their translation into `sph.config.SolverConfig`.
 
-The speed of sound is c0 = c0_coefficient * sqrt(g H) with the scene's reference depth H
-(thesis eq. 3.31 and the DualSPHysics ``coefsound`` convention), unless ``c0`` is given.
+The speed of sound is c0 = c0_coefficient * U with the scene's reference velocity U
+(the largest velocity the flow is expected to reach: sqrt(g H) for water at rest,
+2 sqrt(g H) for a dam break, Ritter's front speed), unless ``c0`` is given. The default
+coefficient 10 keeps the Mach number near 0.1, so density varies by about 1 %
+(Monaghan 1994; thesis eq. 3.31).
 """
 from __future__ import annotations
 
@@ -20,7 +23,7 @@ def _values(enum) -> tuple[str, ...]:
 SPH_PARAMS: tuple[Param, ...] = (
     Param("kernel", str, Kernel.WENDLAND_C2.value, doc="smoothing kernel", choices=_values(Kernel)),
     Param("h_factor", float, math.sqrt(2.0), doc="h / dp", lo=1.0, hi=3.0),
-    Param("c0_coefficient", float, 10.0, doc="c0 = coefficient * sqrt(g H), H the scene's reference depth",
+    Param("c0_coefficient", float, 10.0, doc="c0 = coefficient * the scene's reference velocity",
           lo=1.0, hi=1000.0),
     Param("c0", float, 0.0, "m/s", "speed of sound; 0: from c0_coefficient", lo=0.0, hi=1.0e4),
     Param("viscosity", str, Viscosity.ARTIFICIAL.value, doc="viscous term", choices=_values(Viscosity)),
@@ -38,10 +41,10 @@ SPH_PARAMS: tuple[Param, ...] = (
 )
 
 
-def sph_config(options: dict, *, dp: float, reference_depth: float, gravity: float = 9.81,
+def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: float = 9.81,
                periodic_x: float = 0.0) -> SolverConfig:
     """SolverConfig from resolved SPH options; SceneError if the combination is invalid."""
-    c0 = options["c0"] or options["c0_coefficient"] * math.sqrt(gravity * reference_depth)
+    c0 = options["c0"] or options["c0_coefficient"] * reference_velocity
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
         "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall")}

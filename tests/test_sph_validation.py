@@ -1,0 +1,108 @@
+"""Reduced (ci-resolution) SPH validation runs of the dam-break presets and the
+hydrostatic tank, through the same path as `spillbench run`, judged against analytic
+solutions and experiments with the tolerances of issue 2.
+
+Each run is minutes at most on 2 cores; they are the scene smoke tests too (the
+summary, the probe series and the VTK series must all be there and readable).
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from benchmarks.run import run
+from benchmarks.scenes import get_scene, resolve
+from benchmarks.scenes.sph_options import SPH_PARAMS
+from geometry.series import read_series
+
+pytestmark = pytest.mark.slow
+
+
+def _run(tmp_path_factory, scene, preset, **kw):
+    spec = resolve(get_scene(scene), solver="sph", solver_params=SPH_PARAMS, preset=preset,
+                   sets=kw.get("sets", {}), resolution="ci", dp=None, end_time=kw.get("end_time"))
+    out = tmp_path_factory.mktemp(f"{scene}-{preset}")
+    record = run(spec, out, progress=False)
+    return out, record
+
+
+def _metric(record, name):
+    m = record["metrics"][name]
+    return m
+
+
+def _files_ok(out, record):
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["n_particles"] > 0 and summary["n_steps"] > 0
+    for key in ("wall_time_s", "cpu_time_s", "peak_memory_mb", "particle_steps_per_s"):
+        assert summary[key] > 0, key
+    _, t, cols = read_series(out / "probes.csv")
+    assert t.size > 10 and all(np.all(np.isfinite(v)) for v in cols.values())
+    pvd = (out / "vtk" / "particles.pvd").read_text()
+    assert pvd.count("<DataSet") >= 2
+    import pyvista as pv
+
+    frame = pv.read(sorted((out / "vtk").glob("particles_*.vtp"))[-1])
+    for name in ("kind", "velocity", "density", "pressure", "mass"):
+        assert name in frame.point_data, name
+    assert frame.n_points == summary["n_particles"]
+
+
+@pytest.fixture(scope="module")
+def hydrostatic(tmp_path_factory):
+    return _run(tmp_path_factory, "hydrostatic", "tank")
+
+
+@pytest.fixture(scope="module")
+def martin_moyce(tmp_path_factory):
+    return _run(tmp_path_factory, "dam-break", "martin-moyce")
+
+
+@pytest.fixture(scope="module")
+def lobovsky(tmp_path_factory):
+    return _run(tmp_path_factory, "dam-break", "lobovsky")
+
+
+@pytest.fixture(scope="module")
+def janosi(tmp_path_factory):
+    return _run(tmp_path_factory, "dam-break", "janosi")
+
+
+def test_hydrostatic_pressure_and_rest(hydrostatic):
+    out, rec = hydrostatic
+    assert rec["stable"], rec["cause"]
+    m = _metric(rec, "pressure_error")  # sensors 0.3-0.9 d deep (> 3 dp), mean of the last half
+    assert abs(m["error"]) <= 0.02, m
+    assert rec["monitors"]["max_density_deviation"] < 0.01 * 1.05  # < 1 % (5 % slack on the limit)
+    assert rec["monitors"]["max_escaped"] == 0 and rec["monitors"]["max_through_wall"] == 0
+    _files_ok(out, rec)
+
+
+def test_martin_moyce_front(martin_moyce):
+    out, rec = martin_moyce
+    assert rec["stable"], rec["cause"]
+    assert rec["parameters"]["scene_parameters"]["column_height"] / rec["dp"] >= 50
+    m = _metric(rec, "front_error")
+    assert m["value"] <= 0.05, rec["metrics"]  # max |Z/Z_MM - 1| for T <= 2.5, fitted origin
+    shift = _metric(rec, "front_time_shift")["value"]
+    assert 0.0 <= shift < 0.5  # bounded: the fit cannot hide a wrong front speed
+    _files_ok(out, rec)
+
+
+def test_lobovsky_gauges(lobovsky):
+    out, rec = lobovsky
+    assert rec["stable"], rec["cause"]
+    for gauge in ("H1", "H2", "H3", "H4"):
+        m = _metric(rec, f"gauge_{gauge}_rms")
+        assert m["value"] <= 0.05, (gauge, m)  # RMS(h/H) for t sqrt(g/H) <= 6
+
+
+def test_janosi_bore_speed(janosi):
+    out, rec = janosi
+    assert rec["stable"], rec["cause"]
+    m = _metric(rec, "bore_speed")
+    assert math.isclose(m["reference"], 1.186, abs_tol=1e-3)
+    assert abs(m["error"]) <= 0.05, m  # relative, fitted over 0.15-0.4 s
