@@ -30,6 +30,7 @@ test-fast: setup
 # The main job: the reduced (ci) dam-break runs and their summary table.
 ci: setup
 	$(SPILLBENCH) matrix ci --out $(RESULTS)/ci
+	$(PY) -m reports $(RESULTS)/ci
 
 # The full matrix (all presets, all resolutions).
 bench: setup

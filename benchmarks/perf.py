@@ -11,7 +11,7 @@
 2. ``dualsphysics``: the DualSPHysics 2D dam-break example (1 m x 2 m column in a
    4 m x 3 m tank; Wendland, h = sqrt(2) dp, alpha = 0.02, Fourtakas delta = 0.1, DBC,
    Verlet with an Euler step every 40, CFL 0.2, c0 = 20 sqrt(g 2 m); 0.5 s) at
-   dp = 0.02, 0.015, 0.01 through the ordinary `spillbench run` path, against
+   dp = 0.02, 0.015, 0.01 (float64, then float32) through the ordinary `spillbench run` path, against
    DualSPHysics 5.4 CPU on this 2-core machine: 17.3 s, 42.7 s, 142.2 s.
 
 Every case runs in a fresh subprocess so its peak memory is its own.
@@ -84,11 +84,11 @@ def _in_subprocess(args: list[str]) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def _dualsphysics_case(dp: float, out: Path) -> dict:
+def _dualsphysics_case(dp: float, out: Path, float32: bool = False) -> dict:
     cmd = [sys.executable, "-m", "benchmarks.cli", "run", "dam-break", "--preset", "dualsphysics",
            "--dp", str(dp), "--set", "integrator=verlet", "--set", "alpha=0.02", "--set", "cfl=0.2",
            "--set", "density_diffusion=fourtakas", "--set", "delta=0.1", "--set", "c0_coefficient=10",
-           "--end-time", "0.5", "--quiet", "--out", str(out)]
+           "--set", f"float32={str(float32).lower()}", "--end-time", "0.5", "--quiet", "--out", str(out)]
     w0 = time.perf_counter()
     r = subprocess.run(cmd, capture_output=True, text=True)
     process_s = time.perf_counter() - w0
@@ -98,7 +98,7 @@ def _dualsphysics_case(dp: float, out: Path) -> dict:
     solver_s = s["wall_time_s"] - s["compile_time_s"]
     ref = DUALSPHYSICS_S[dp]
     front = s["metrics"].get("front_at_0.5s", {})
-    return {"dp": dp, "particles": s["n_particles"], "steps": s["n_steps"], "c0": s["c0"],
+    return {"dp": dp, "float": "float32" if float32 else "float64", "particles": s["n_particles"], "steps": s["n_steps"], "c0": s["c0"],
             "wall_s": s["wall_time_s"], "compile_s": s["compile_time_s"], "solver_s": solver_s,
             "process_s": process_s, "cpu_s": s["cpu_time_s"], "peak_memory_mb": s["peak_memory_mb"],
             "particle_steps_per_s": s["particle_steps_per_s"], "dualsphysics_s": ref,
@@ -134,9 +134,11 @@ def main(argv=None) -> int:
     }
     dsph = []
     if not a.quick:
-        for dp in DUALSPHYSICS_S:
-            dsph.append(_dualsphysics_case(dp, out / f"dualsphysics_dp{dp}"))
-            print(f"dualsphysics dp={dp}: {json.dumps(dsph[-1])}", file=sys.stderr)
+        for float32 in (False, True):
+            for dp in DUALSPHYSICS_S:
+                tag = "f32" if float32 else "f64"
+                dsph.append(_dualsphysics_case(dp, out / f"dualsphysics_dp{dp}_{tag}", float32))
+                print(f"dualsphysics dp={dp} {tag}: {json.dumps(dsph[-1])}", file=sys.stderr)
     result = {"machine": {"cpu_count": os.cpu_count(), "numba_threads": rows[0]["threads"],
                           "numba": rows[0]["numba"], "float": "float64"},
               "scaling": scaling, "scaling_summary": summary, "dualsphysics": dsph}

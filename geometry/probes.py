@@ -14,9 +14,9 @@ from dataclasses import dataclass
 class DepthGauge:
     """Water depth on the vertical line x between z_bed and z_top [m].
 
-    Both solvers report the water volume per unit length of the line (the clear-water
-    depth): OpenFOAM int alpha.water dz, SPH int rho_I dz / rho0 with the
-    kernel-interpolated fluid density rho_I = sum_j m_j W(x - x_j) (sph/probes.py).
+    The clear-water depth: the water volume per unit length of the line, OpenFOAM
+    int alpha.water dz, SPH int rho_I dz / rho0 with the kernel-interpolated fluid
+    density rho_I (sph/probes.py). Spray and entrained air do not count.
     """
 
     name: str
@@ -27,7 +27,9 @@ class DepthGauge:
 
 @dataclass(frozen=True)
 class DepthProfile:
-    """Depth at n equally spaced stations x0..x1 (a toe line / front tracker)."""
+    """Clear-water depth at n equally spaced stations x0..x1 (a toe line / front tracker):
+    the water volume per unit length of each vertical line, OpenFOAM int alpha.water dz,
+    SPH int rho_I dz / rho0. Air entrained in a roller or under a jet does not count."""
 
     name: str
     x0: float

@@ -3,6 +3,8 @@
 `ParticleKind` is the IntEnum written to VTK as point array ``kind``:
 fluid 0, fixed wall 1, moving wall 2, inlet 3, outlet 4.
 
+Real arrays are float64, or float32 with ``config.float32`` (the compiled step then
+specialises on float32 arrays; time and dt stay float64 scalars).
 `allocate_state(config, grid, ...)` allocates exactly the arrays the configuration needs:
 the symplectic scheme's saved stage, or Verlet's previous step; SPS stress and velocity
 gradient only with SPS; the XSPH sum only with XSPH. Absent arrays are zero-length
@@ -48,7 +50,7 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
                    body: np.ndarray, rho: np.ndarray) -> ParticleState:
     """State for particles at `pos` (dim, N) of `kind`, `body`, initial density `rho`."""
     dim, n = pos.shape
-    f8 = np.float64
+    f8 = np.float32 if config.float32 else np.float64  # precision of every real array
     a: dict[str, np.ndarray] = {
         "pos": np.ascontiguousarray(pos, dtype=f8).copy(),
         "vel": np.zeros((dim, n), f8),

@@ -1,15 +1,17 @@
 """SPH evaluation of the solver-neutral probes of `geometry.probes`.
 
 * Depth gauge / depth profile: along the vertical line at x the kernel-interpolated
-  density of the fluid, rho_I(z) = sum_j m_j W(x - x_j, z - z_j), is sampled every
-  dp/4 from one kernel support below the bed up. The depth is the water volume per unit
-  length of the line, depth = int rho_I dz / rho0 (trapezoid rule): the same quantity
-  as OpenFOAM's int alpha.water dz, so both solvers' depths mean one thing; an air
-  cavity under an overturning jet or in a roller does not count as water (it is the
-  clear-water depth of the momentum balance). Because every fluid particle's kernel
-  integrates to its mass, the integral needs no wall correction near the bed.
-  The half-mass surface (highest z where rho_I = rho0/2, the thesis's and
-  DualSPHysics's gauge rule) is `surface_height`, kept for surface elevations.
+  fluid density rho_I(z) = sum_j m_j W(x - x_j, z - z_j) is sampled every dp/4 from one
+  kernel support below the bed up. The depth is the water volume per unit length of
+  the line, depth = int rho_I dz / rho0 (trapezoid rule): the same quantity as
+  OpenFOAM's int alpha.water dz, so both solvers' depths mean one thing. It is the
+  clear-water depth of the momentum balance: an air cavity under an overturning jet or
+  in a roller, and spray above the surface, do not count as water. Every fluid
+  particle's kernel integrates to its mass, so no wall correction is needed at the bed.
+  (The half-mass surface, the highest z where rho_I = rho0/2 as in DualSPHysics's
+  gauges, is `surface_height`; on the Lobovsky gauges H3/H4 it reads the splash after
+  the wall impact as water: RMS 0.13 H and 0.36 H against 0.03-0.05 H for the
+  volume depth, measured at ci resolution.)
 * Pressure sensor: Shepard-normalised interpolation of the fluid pressure,
   P(x) = sum_j P_j V_j W / sum_j V_j W over fluid neighbours, V_j = m_j / rho_j;
   0 when no fluid is within the kernel support.
@@ -131,9 +133,9 @@ class ProbeSampler:
                           state["press"], state["fluid"], state["start"])
         values: dict[str, float] = {}
         k = 0
-        inv_rho0 = 1.0 / self.config.rho0
+        rho0 = self.config.rho0
         for name, _x, _z_bed, z in self.lines:
-            values[name] = float(np.trapezoid(out[0, k:k + z.size], z)) * inv_rho0
+            values[name] = float(np.trapezoid(out[0, k:k + z.size], z)) / rho0
             k += z.size
         for name, *_ in self.sensors:
             s_v, s_p = out[1, k], out[2, k]

@@ -38,6 +38,7 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("verlet_euler_every", int, 40, "steps", "Verlet: an Euler step every N steps", lo=1, hi=10000),
     Param("cfl", float, 0.2, doc="Courant coefficient Ct (thesis 3.42)", lo=0.0, hi=1.0, lo_open=True),
     Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
+    Param("float32", bool, False, doc="single-precision particle arrays"),
 )
 
 
@@ -47,7 +48,7 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     c0 = options["c0"] or options["c0_coefficient"] * reference_velocity
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
-        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall")}
+        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "float32")}
     try:
         return SolverConfig(dim=2, dp=dp, c0=c0, gravity=gravity, periodic_x=periodic_x, **kwargs)
     except ConfigError as err:
