@@ -1,0 +1,327 @@
+"""The interFoam case dictionaries of a scene, as Python data (OpenFOAM v1912 syntax).
+
+`case_files` returns every file of the case as a `CaseFile` (path relative to the case,
+entries, header class); `write_case` applies the caller's overrides (`extra`) and
+writes them through foamlib (`foam_cases.foamio`). Laminar two-phase flow
+(water/air, interFoam with MULES), the settings of OpenFOAM's own laminar damBreak
+tutorial, with:
+
+* only the patches the mesh has, each with the boundary conditions of its kind:
+  walls no-slip (``noSlip``, ``fixedFluxPressure``, ``zeroGradient``), the atmosphere
+  open (``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0, ``inletOutlet``
+  alpha = 0 inflow), front/back ``empty``;
+* the initial alpha.water from the WATER regions: setFields with one ``zoneToCell``
+  per water cellZone (the mesh is conforming, so a cell is all water or all air);
+* ``constant/hRef`` at the top of the domain, so that p = p_rgh + rho g (hRef - z)
+  is the pressure relative to the atmosphere at the top: the hydrostatic pressure in
+  the water is then rho_w g (depth below the surface) plus rho_air g (air column
+  above the surface), about 10 Pa per metre of air;
+* fields written every output interval at exactly those times (``writeControl
+  adjustable``); the probes' function objects live in ``system/sampling`` and run
+  after the solver on every written time (t = 0 included).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from foamlib import DimensionSet
+
+from geometry.model import BoundaryKind, RegionKind, SceneGeometry
+from foam_cases.foamio import deep_merge, write_foam_file
+from foam_cases.mesh import FoamMesh
+
+ALPHA = "alpha.water"
+
+
+@dataclass(frozen=True, kw_only=True)
+class CaseSettings:
+    """Physical and numerical settings of one interFoam case (SI units)."""
+
+    end_time: float
+    output_interval: float
+    max_co: float = 0.5
+    max_alpha_co: float | None = None  # default: max_co
+    n_procs: int = 1
+    gravity: float = 9.81
+    rho_water: float = 1000.0
+    nu_water: float = 1.0e-6
+    rho_air: float = 1.0
+    nu_air: float = 1.48e-5
+    sigma: float = 0.07
+    n_correctors: int = 3
+    n_alpha_corr: int = 2
+    n_alpha_subcycles: int = 1
+    initial_dt: float | None = None  # default: a tenth of `max_delta_t`
+    write_precision: int = 10
+
+    def __post_init__(self) -> None:
+        for name in ("end_time", "output_interval", "max_co", "gravity", "rho_water",
+                     "nu_water", "rho_air", "nu_air"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if self.output_interval > self.end_time:
+            raise ValueError(f"output_interval = {self.output_interval!r} must be <= "
+                             f"end_time = {self.end_time!r}")
+        if not (isinstance(self.n_procs, int) and self.n_procs >= 1):
+            raise ValueError(f"n_procs must be an integer >= 1, got {self.n_procs!r}")
+
+    @property
+    def alpha_co(self) -> float:
+        return self.max_co if self.max_alpha_co is None else self.max_alpha_co
+
+
+@dataclass(frozen=True)
+class CaseFile:
+    """One file of the case: path relative to the case folder, entries, header."""
+
+    path: str
+    entries: dict[str, Any]
+    class_: str = "dictionary"
+    compact: bool = False  # one line per top-level entry (big lists: much faster)
+
+    @property
+    def location(self) -> str:
+        return str(Path(self.path).parent)
+
+
+# ---------------------------------------------------------------- boundary conditions
+
+def _bc(kind: BoundaryKind | None, field_name: str) -> dict:
+    """The boundary condition of `field_name` on a patch of this kind (None: empty)."""
+    if kind is None:
+        return {"type": "empty"}
+    if kind == BoundaryKind.WALL:
+        return {"U": {"type": "noSlip"},
+                "p_rgh": {"type": "fixedFluxPressure", "value": 0.0},
+                ALPHA: {"type": "zeroGradient"}}[field_name]
+    if kind == BoundaryKind.ATMOSPHERE:
+        return {"U": {"type": "pressureInletOutletVelocity", "value": np.zeros(3)},
+                "p_rgh": {"type": "totalPressure", "p0": ("uniform", 0.0)},
+                ALPHA: {"type": "inletOutlet", "inletValue": 0.0, "value": 0.0}}[field_name]
+    raise NotImplementedError(f"boundary kind {kind.value!r}: the OpenFOAM case has no boundary "
+                              "conditions for it yet (walls and atmosphere only)")
+
+
+def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal) -> CaseFile:
+    cls = "volVectorField" if name == "U" else "volScalarField"
+    if cls == "volScalarField" and isinstance(internal, np.ndarray):
+        if np.all(internal == internal.flat[0]):
+            internal = float(internal.flat[0])
+        elif internal.shape in ((3,), (6,), (9,)):  # foamlib would write a uniform vector
+            raise ValueError(f"0/{name}: a nonuniform scalar field of {internal.size} cells "
+                             "cannot be written unambiguously; use a finer mesh")
+    return CaseFile(f"0/{name}", {
+        "dimensions": dims,
+        "internalField": internal,
+        "boundaryField": {p: _bc(k, name) for p, k in mesh.patch_kinds.items()},
+    }, cls)
+
+
+def p_rgh_field(mesh: FoamMesh, internal) -> CaseFile:
+    """0/p_rgh with a uniform value or one value per cell (`foam_cases.initial`)."""
+    return _field(mesh, "p_rgh", DimensionSet(mass=1, length=-1, time=-2), internal)
+
+
+# ---------------------------------------------------------------- system/
+
+def max_delta_t(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings) -> float:
+    """Upper bound of the adaptive time step, for flow at (or near) rest, where the
+    Courant condition on the velocity allows any step: the smallest of
+
+    * the output interval;
+    * the Courant condition on the speed of gravity waves as deep as the domain,
+      ``max_co * dx / sqrt(g H)``;
+    * the capillary time-step constraint (Brackbill et al. 1992),
+      ``sqrt((rho_w + rho_a) dx^3 / (4 pi sigma))``.
+
+    Without it the step of a tank at rest grows by 1.2 per step until the explicit
+    interface treatment goes unstable.
+    """
+    poly = np.asarray(geometry.domain_polygon, float)
+    depth = max(float(np.ptp(poly[:, 1])), mesh.cell_size)
+    dx = mesh.cell_size
+    bounds = [s.output_interval, s.max_co * dx / math.sqrt(s.gravity * depth)]
+    if s.sigma > 0:
+        bounds.append(math.sqrt((s.rho_water + s.rho_air) * dx**3 / (4.0 * math.pi * s.sigma)))
+    return float(min(bounds))
+
+
+def _initial_dt(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings) -> float:
+    if s.initial_dt is not None:
+        return float(s.initial_dt)
+    return 0.1 * max_delta_t(geometry, mesh, s)
+
+
+def control_dict(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings) -> CaseFile:
+    entries = {
+        "application": "interFoam",
+        "startFrom": "startTime",
+        "startTime": 0,
+        "stopAt": "endTime",
+        "endTime": float(s.end_time),
+        "deltaT": _initial_dt(geometry, mesh, s),
+        "writeControl": "adjustable",
+        "writeInterval": float(s.output_interval),
+        "purgeWrite": 0,
+        "writeFormat": "ascii",
+        "writePrecision": int(s.write_precision),
+        "writeCompression": False,
+        "timeFormat": "general",
+        "timePrecision": 10,
+        "runTimeModifiable": False,
+        "adjustTimeStep": True,
+        "maxCo": float(s.max_co),
+        "maxAlphaCo": float(s.alpha_co),
+        "maxDeltaT": max_delta_t(geometry, mesh, s),
+    }
+    return CaseFile("system/controlDict", entries)
+
+
+def sampling_dict(functions: Mapping[str, Any]) -> CaseFile:
+    """The probes' function objects, run after the solver on every written time
+    (``interFoam -postProcess -dict system/sampling``), t = 0 included."""
+    return CaseFile("system/sampling", {"functions": dict(functions)})
+
+
+def fv_schemes() -> CaseFile:
+    return CaseFile("system/fvSchemes", {
+        "ddtSchemes": {"default": "Euler"},
+        "gradSchemes": {"default": ("Gauss", "linear")},
+        "divSchemes": {
+            "div(rhoPhi,U)": ("Gauss", "linearUpwind", "grad(U)"),
+            "div(phi,alpha)": ("Gauss", "vanLeer"),
+            "div(phirb,alpha)": ("Gauss", "linear"),
+            "div(((rho*nuEff)*dev2(T(grad(U)))))": ("Gauss", "linear"),
+        },
+        "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
+        "interpolationSchemes": {"default": "linear"},
+        "snGradSchemes": {"default": "corrected"},
+    })
+
+
+def fv_solution(s: CaseSettings) -> CaseFile:
+    return CaseFile("system/fvSolution", {
+        "solvers": {
+            '"alpha.water.*"': {
+                "nAlphaCorr": int(s.n_alpha_corr), "nAlphaSubCycles": int(s.n_alpha_subcycles),
+                "cAlpha": 1, "MULESCorr": True, "nLimiterIter": 5,
+                "solver": "smoothSolver", "smoother": "symGaussSeidel",
+                "tolerance": 1e-8, "relTol": 0,
+            },
+            '"pcorr.*"': {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-5,
+                          "relTol": 0},
+            "p_rgh": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-7,
+                      "relTol": 0.05},
+            "p_rghFinal": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-7,
+                           "relTol": 0},
+            '"U.*"': {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-6,
+                  "relTol": 0},
+        },
+        "PIMPLE": {"momentumPredictor": False, "nOuterCorrectors": 1,
+                   "nCorrectors": int(s.n_correctors), "nNonOrthogonalCorrectors": 0},
+        "relaxationFactors": {"equations": {'".*"': 1}},
+    })
+
+
+def set_fields_dict(mesh: FoamMesh) -> CaseFile:
+    """alpha.water = 1 in every WATER cellZone, 0 elsewhere."""
+    water = [z for z, kind in mesh.zones.items() if kind == RegionKind.WATER]
+    return CaseFile("system/setFieldsDict", {
+        "defaultFieldValues": ["volScalarFieldValue", ALPHA, 0],
+        "regions": [("zoneToCell", {"zone": z, "fieldValues": ["volScalarFieldValue", ALPHA, 1]})
+                    for z in water],
+    })
+
+
+def decompose_par_dict(n_procs: int) -> CaseFile:
+    """`simple` decomposition in x (the slab is one cell thick in y)."""
+    return CaseFile("system/decomposeParDict", {
+        "numberOfSubdomains": int(n_procs),
+        "method": "simple",
+        "coeffs": {"n": [int(n_procs), 1, 1]},
+    })
+
+
+# ---------------------------------------------------------------- constant/
+
+def transport_properties(s: CaseSettings) -> CaseFile:
+    return CaseFile("constant/transportProperties", {
+        "phases": ["water", "air"],
+        "water": {"transportModel": "Newtonian", "nu": float(s.nu_water), "rho": float(s.rho_water)},
+        "air": {"transportModel": "Newtonian", "nu": float(s.nu_air), "rho": float(s.rho_air)},
+        "sigma": float(s.sigma),
+    })
+
+
+def gravity(s: CaseSettings) -> CaseFile:
+    return CaseFile("constant/g", {"dimensions": DimensionSet(length=1, time=-2),
+                                   "value": [0.0, 0.0, -float(s.gravity)]},
+                    "uniformDimensionedVectorField")
+
+
+def h_ref_value(geometry: SceneGeometry) -> float:
+    """Reference height of p = p_rgh + rho g (hRef - z): the top of the domain."""
+    return float(np.max(np.asarray(geometry.domain_polygon, float)[:, 1]))
+
+
+def h_ref(geometry: SceneGeometry) -> CaseFile:
+    return CaseFile("constant/hRef", {"dimensions": DimensionSet(length=1),
+                                      "value": h_ref_value(geometry)},
+                    "uniformDimensionedScalarField")
+
+
+def turbulence_properties() -> CaseFile:
+    return CaseFile("constant/turbulenceProperties", {"simulationType": "laminar"})
+
+
+# ---------------------------------------------------------------- the whole case
+
+def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
+               functions: Mapping[str, Any] = ()) -> list[CaseFile]:
+    """Every dictionary and initial field of the case (not the mesh)."""
+    files = [
+        control_dict(geometry, mesh, settings),
+        sampling_dict(functions),
+        fv_schemes(),
+        fv_solution(settings),
+        set_fields_dict(mesh),
+        transport_properties(settings),
+        gravity(settings),
+        h_ref(geometry),
+        turbulence_properties(),
+        _field(mesh, "U", DimensionSet(length=1, time=-1), np.zeros(3)),
+        p_rgh_field(mesh, 0.0),
+        _field(mesh, ALPHA, DimensionSet(), 0.0),
+    ]
+    if settings.n_procs > 1:
+        files.append(decompose_par_dict(settings.n_procs))
+    return files
+
+
+def write_case(case_dir: str | Path, files: list[CaseFile],
+               extra: Mapping[str, Mapping[str, Any]] | None = None) -> list[Path]:
+    """Write `files` into `case_dir`; `extra` maps a file's relative path (e.g.
+    ``"system/fvSchemes"``) to entries deep-merged into it (None deletes a keyword).
+    ValueError names an `extra` path that is not one of the case's files."""
+    case_dir = Path(case_dir)
+    extra = dict(extra or {})
+    known = {f.path for f in files}
+    unknown = set(extra) - known
+    if unknown:
+        raise ValueError(f"extra: no case file {sorted(unknown)}; the case has {sorted(known)}")
+    written = []
+    for f in files:
+        entries = deep_merge(f.entries, extra[f.path]) if f.path in extra else f.entries
+        written.append(write_foam_file(case_dir / f.path, entries, class_=f.class_,
+                                       location=f.location, object_=Path(f.path).name,
+                                       compact=f.compact))
+    return written
+
+
+__all__ = ["ALPHA", "CaseFile", "CaseSettings", "case_files", "p_rgh_field", "write_case"]

@@ -1,0 +1,157 @@
+"""Depth along vertical lines: integral of alpha.water, from the cells each line crosses.
+
+``depth(x) = integral_{z_bed}^{z_top} alpha.water dz`` on the vertical line at x (see
+`foam_cases.probes`). The mesh does not move, so which cells a line crosses, and over
+what length, is found once: a ``cellIndex`` field (cell k holds k) is sampled with a
+``sets`` function object, one ``midPointAndFace`` line per x, cell values (every face
+crossing and the index of every cell between), by ``postProcess`` on time 0. Then, at
+every written time, the depth is ``sum_k alpha[cell_k] * |[f_k, f_k+1] & [z_bed,
+z_top]|`` from the written alpha.water -- exact for the cell-wise constant alpha, and
+one field read per time instead of a sampling run.
+
+Decomposed runs are read from ``processor*/<time>/alpha.water``, put back in global
+cell order with each processor's ``cellProcAddressing`` (written by decomposePar).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from foamlib import DimensionSet
+
+from foam_cases.case import ALPHA, CaseFile, write_case
+from foam_cases.foamio import read_foam_file
+from foam_cases.mesh import FoamMesh
+
+CELL_INDEX = "cellIndex"
+LINES_FO = "depthLines"
+LINES_DICT = "system/depthLines"
+
+
+@dataclass(frozen=True)
+class LineCells:
+    """The cells one sampling line crosses: cell k spans [faces[k], faces[k + 1]]."""
+
+    faces: np.ndarray  # (n + 1,) heights of the face crossings, increasing
+    cells: np.ndarray  # (n,) global cell indices
+
+    def weights(self, z_bed: float, z_top: float) -> np.ndarray:
+        """Length of each cell's segment inside [z_bed, z_top]."""
+        lo, hi = self.faces[:-1], self.faces[1:]
+        return np.clip(np.minimum(hi, z_top) - np.maximum(lo, z_bed), 0.0, None)
+
+
+def cell_index_files(mesh: FoamMesh) -> list[CaseFile]:
+    """0/cellIndex (cell k holds k; zeroGradient walls, empty front/back)."""
+    if mesh.n_cells in (3, 6, 9):  # foamlib would take the list for one vector
+        raise ValueError(f"a mesh of {mesh.n_cells} cells is too small for depth lines")
+    bcs = {p: ({"type": "empty"} if t == "empty" else {"type": "zeroGradient"})
+           for p, t in mesh.patch_types.items()}
+    return [CaseFile(f"0/{CELL_INDEX}", {"dimensions": DimensionSet(),
+                                         "internalField": np.arange(mesh.n_cells, dtype=float),
+                                         "boundaryField": bcs}, "volScalarField", compact=True)]
+
+
+def lines_dict(lines: list[tuple[str, tuple[float, float, float], tuple[float, float, float]]]
+               ) -> CaseFile:
+    """system/depthLines: the sets function object over (name, start, end) lines."""
+    return CaseFile(LINES_DICT, {"functions": {LINES_FO: {
+        "type": "sets", "libs": ["libsampling.so"],
+        "interpolationScheme": "cell", "setFormat": "raw", "fields": [CELL_INDEX],
+        "sets": [(name, {"type": "midPointAndFace", "axis": "xyz",
+                         "start": list(start), "end": list(end)}) for name, start, end in lines],
+    }}}, compact=True)
+
+
+def write_line_sampling(case_dir: Path, mesh: FoamMesh, lines) -> None:
+    write_case(case_dir, cell_index_files(mesh) + [lines_dict(lines)])
+
+
+def _rows(path: Path) -> np.ndarray:
+    text = path.read_text()
+    values = np.array(text.split(), dtype=float) if text.strip() else np.zeros(0)
+    return values.reshape(-1, 4)
+
+
+def read_line_cells(case_dir: str | Path, names: list[str], time: str = "0") -> list[LineCells]:
+    """Parse postProcessing/depthLines/<time>/<name>_cellIndex.xy for each line.
+
+    Rows alternate face, mid-point, face, ..., face along the line (one crossing of
+    the domain; `foam_cases.probes` checks that). ValueError when a line missed the
+    mesh or has a broken pattern."""
+    root = Path(case_dir) / "postProcessing" / LINES_FO / time
+    out = []
+    for name in names:
+        path = root / f"{name}_{CELL_INDEX}.xy"
+        if not path.is_file():
+            raise ValueError(f"{path}: missing: the line {name!r} found no cell of the mesh")
+        rows = _rows(path)
+        if rows.shape[0] < 3 or rows.shape[0] % 2 == 0:
+            raise ValueError(f"{path}: {rows.shape[0]} samples; a line through one water "
+                             "column alternates faces and mid-points (an odd count >= 3)")
+        faces = rows[0::2, 2]
+        if np.any(np.diff(faces) <= 0):
+            raise ValueError(f"{path}: face crossings are not increasing in z")
+        out.append(LineCells(faces=faces, cells=np.rint(rows[1::2, 3]).astype(np.int64)))
+    return out
+
+
+def _time_dirs(folder: Path) -> list[tuple[float, str]]:
+    out = []
+    for d in folder.iterdir() if folder.is_dir() else ():
+        if d.is_dir():
+            try:
+                out.append((float(d.name), d.name))
+            except ValueError:
+                continue
+    return sorted(out)
+
+
+def _internal(path: Path) -> np.ndarray:
+    return np.asarray(read_foam_file(path)["internalField"], float)
+
+
+class AlphaReader:
+    """alpha.water per written time in global cell order, serial or decomposed."""
+
+    def __init__(self, case_dir: str | Path, n_cells: int):
+        self.case = Path(case_dir)
+        self.n_cells = n_cells
+        self.procs = sorted((p for p in self.case.glob("processor*") if p.is_dir()),
+                            key=lambda p: int(p.name[len("processor"):]))
+        self.addressing = [np.asarray(read_foam_file(p / "constant" / "polyMesh" /
+                                                     "cellProcAddressing")[None], np.int64)
+                           for p in self.procs]
+
+    def times(self) -> list[tuple[float, str]]:
+        if not self.procs:
+            return [(t, n) for t, n in _time_dirs(self.case) if (self.case / n / ALPHA).is_file()]
+        return [(t, n) for t, n in _time_dirs(self.procs[0])
+                if all((p / n / ALPHA).is_file() for p in self.procs)]
+
+    def alpha(self, name: str) -> np.ndarray:
+        if not self.procs:
+            a = np.broadcast_to(_internal(self.case / name / ALPHA), (self.n_cells,))
+            return np.array(a, float)
+        out = np.full(self.n_cells, math.nan)
+        for p, addr in zip(self.procs, self.addressing):
+            out[addr] = np.broadcast_to(_internal(p / name / ALPHA), addr.shape)
+        return out
+
+
+def depth_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
+                 probes: list[tuple[tuple[int, ...], float, float]]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(t, depth (n_times, n_probes)); probe = (its lines, z_bed, z_top), the depth the
+    mean of its lines' integrals (alpha clipped to [0, 1])."""
+    reader = AlphaReader(case_dir, n_cells)
+    weights = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in probes]
+    times, rows = [], []
+    for t, name in reader.times():
+        a = np.clip(reader.alpha(name), 0.0, 1.0)
+        rows.append([float(np.mean([a[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                     for (cols, _, _), ws in zip(probes, weights)])
+        times.append(t)
+    return np.array(times), np.array(rows, float).reshape(len(times), len(probes))

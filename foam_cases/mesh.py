@@ -1,0 +1,352 @@
+"""A 2D scene as an OpenFOAM mesh one cell thick: gmsh extrusion -> gmshToFoam -> patch types.
+
+The scene's gmsh model is rebuilt from its `SceneGeometry` with geometry's own builder
+(`geometry.gmsh_model.add_planar_model`: same points, shared curves, boundary names)
+at the requested cell size, meshed with quadrilaterals and extruded one layer with
+recombination, which gives hexahedra (prisms where a triangle survives):
+
+* structured (`MeshStyle.STRUCTURED`, chosen when every region is rectilinear --
+  edges along x or z, as in the dam-break and tank scenes): the regions are cut into
+  rectangles by the grid of all their vertex coordinates (pieces of one region keep
+  its name), each rectangle a transfinite surface with round(length / cell_size)
+  cells along each side; the mesh is orthogonal;
+* unstructured (`MeshStyle.UNSTRUCTURED`, any other polygon): Frontal-Delaunay for
+  quads with recombination.
+
+Why structured wherever possible: interFoam v1912 is very sensitive to mesh
+irregularity. Measured here: a tank at rest on the near-structured quad mesh gmsh's
+Frontal-Delaunay makes (nodes about 1 % of a cell off a regular grid,
+non-orthogonality < 0.6 degrees) develops velocities that grow by about 1.6 per time
+step, independently of the step size, the p_rgh tolerance, surface tension and the
+non-orthogonal correction, until it blows up after ~140 steps; OpenFOAM's own damBreak
+tutorial does the same once its blockMesh points are moved randomly by 1 % of a cell
+(0.1 % is harmless). On the orthogonal mesh the tank stays at rest (max Co < 1e-3).
+
+Coordinates: gmsh carries the scene's z on its y axis (geometry convention); the
+extruded mesh is rotated so that OpenFOAM sees the scene in the x-z plane, one cell
+thick in y (0 <= y <= thickness), gravity along -z.
+
+Physical groups of the extruded model (tags unique over all dimensions, because
+gmshToFoam keys names by tag):
+
+* one volume per region, named after the region -> a cellZone (``water_column``,
+  ``air``, ...), which setFields uses for the initial alpha.water;
+* one surface group per boundary name, the extrusion of its curves -> a patch;
+* ``front`` (y = 0) and ``back`` (y = thickness) -> ``empty`` patches.
+
+After gmshToFoam the patch types in constant/polyMesh/boundary are set from the
+boundary kinds (`PATCH_TYPES`) with foamlib.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from enum import StrEnum
+from pathlib import Path
+
+import numpy as np
+
+from geometry.gmsh_model import BoundarySpec, RegionSpec, add_planar_model, gmsh_session, \
+    write_msh_atomic
+from geometry.model import BoundaryKind, RegionKind, SceneGeometry
+from geometry.particles import points_in_polygon
+from foam_cases.foamio import read_foam_file, write_foam_file
+
+FRONT = "front"
+BACK = "back"
+PATCH_TYPES = {
+    BoundaryKind.WALL: "wall",
+    BoundaryKind.MOVING_WALL: "wall",
+    BoundaryKind.INLET: "patch",
+    BoundaryKind.OUTLET: "patch",
+    BoundaryKind.ATMOSPHERE: "patch",
+}
+"""OpenFOAM patch type of each boundary kind; front and back are ``empty``."""
+
+
+class MeshStyle(StrEnum):
+    """How the 2D scene is meshed (see the module docstring)."""
+
+    STRUCTURED = "structured"
+    UNSTRUCTURED = "unstructured"
+
+
+@dataclass(frozen=True)
+class ExtrudedMesh:
+    """What `write_extruded_msh` wrote: the .msh file and its groups."""
+
+    msh_path: Path
+    thickness: float
+    zones: dict[str, RegionKind]  # cellZone name -> what fills it at t = 0
+    patches: dict[str, BoundaryKind | None]  # patch name -> kind (None: front/back)
+    n_hex: int
+    n_prism: int
+    style: MeshStyle = MeshStyle.STRUCTURED
+
+    @property
+    def n_cells(self) -> int:
+        return self.n_hex + self.n_prism
+
+
+@dataclass(frozen=True)
+class FoamMesh:
+    """An OpenFOAM polyMesh made from a scene (constant/polyMesh of `case_dir`)."""
+
+    case_dir: Path
+    cell_size: float
+    thickness: float
+    n_cells: int
+    zones: dict[str, RegionKind]
+    patch_types: dict[str, str]  # name -> wall / patch / empty
+    patch_kinds: dict[str, BoundaryKind | None] = field(default_factory=dict)
+    patch_faces: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def y_mid(self) -> float:
+        """The mid-plane of the one-cell-thick slab, where probes sample."""
+        return 0.5 * self.thickness
+
+
+def check_supported(geometry: SceneGeometry) -> None:
+    """Raise NotImplementedError for what the OpenFOAM cases do not model yet."""
+    if geometry.dim != 2:
+        raise NotImplementedError(f"scene {geometry.scene!r}: only 2D scenes (dim = 2) have an "
+                                  f"OpenFOAM case so far, got dim = {geometry.dim}")
+    moving = geometry.boundaries_of(BoundaryKind.MOVING_WALL)
+    solids = geometry.regions_of(RegionKind.SOLID)
+    if moving or solids:
+        names = sorted({b.name for b in moving} | {r.name for r in solids})
+        raise NotImplementedError(
+            f"scene {geometry.scene!r} has a moving wall / solid body {names} (a lifting gate, "
+            "GateSpec): the OpenFOAM case does not model it yet (it needs a dynamic mesh: "
+            "the gate as a hole in the mesh with a moving-wall patch and "
+            "dynamicMotionSolverFvMesh / overset); run it without the gate or with the SPH solver")
+
+
+def _specs(geometry: SceneGeometry) -> tuple[list[RegionSpec], list[BoundarySpec]]:
+    """RegionSpec / BoundarySpec rebuilt from the extracted polygons and polylines."""
+    regions = [RegionSpec(r.name, r.kind, tuple(map(tuple, np.asarray(r.polygon, float))),
+                          velocity=r.velocity, travel=r.travel) for r in geometry.regions]
+    segments: dict[str, list] = {}
+    kinds: dict[str, BoundaryKind] = {}
+    for b in geometry.boundaries:
+        pts = [tuple(p) for p in np.asarray(b.points, float)]
+        segments.setdefault(b.name, []).extend(zip(pts[:-1], pts[1:]))
+        kinds[b.name] = b.kind
+    bounds = [BoundarySpec(name, kinds[name], tuple(segs)) for name, segs in segments.items()]
+    return regions, bounds
+
+
+def _rectilinear(poly: np.ndarray, tol: float) -> bool:
+    d = np.roll(poly, -1, axis=0) - poly
+    return bool(np.all((np.abs(d[:, 0]) <= tol) | (np.abs(d[:, 1]) <= tol)))
+
+
+def _merged(values: np.ndarray, tol: float) -> np.ndarray:
+    v = np.sort(values)
+    keep = np.concatenate([[True], np.diff(v) > tol])
+    return v[keep]
+
+
+def rectangle_pieces(regions: list[RegionSpec], points: np.ndarray | None = None,
+                     tol: float = 1e-9) -> tuple[list[RegionSpec], dict[str, str]] | None:
+    """Rectilinear regions cut into rectangles by the grid of all vertex coordinates
+    and of `points` (e.g. the ends of boundary segments), so that no piece has a
+    T-junction: neighbouring pieces share whole edges and every piece has exactly 4
+    corner points. Returns the pieces and {piece name: region name}; None if a region
+    is not rectilinear."""
+    polys = [np.asarray(r.polygon, float) for r in regions]
+    scale = max(float(np.abs(np.concatenate(polys)).max()), 1.0)
+    tol = tol * scale
+    if not all(_rectilinear(p, tol) for p in polys):
+        return None
+    pts = np.concatenate(polys + ([np.asarray(points, float).reshape(-1, 2)]
+                                  if points is not None else []))
+    xs = _merged(pts[:, 0], tol)
+    zs = _merged(pts[:, 1], tol)
+    pieces, owner = [], {}
+    for x0, x1 in zip(xs[:-1], xs[1:]):
+        for z0, z1 in zip(zs[:-1], zs[1:]):
+            cx, cz = np.array([0.5 * (x0 + x1)]), np.array([0.5 * (z0 + z1)])
+            hits = [r for r, p in zip(regions, polys) if points_in_polygon(p, cx, cz)[0]]
+            if not hits:
+                continue  # outside the domain
+            r = hits[0]
+            name = f"{r.name}#{len(pieces)}"
+            owner[name] = r.name
+            pieces.append(RegionSpec(name, r.kind, ((x0, z0), (x1, z0), (x1, z1), (x0, z1)),
+                                     velocity=r.velocity, travel=r.travel))
+    return pieces, owner
+
+
+def _make_transfinite(cell_size: float) -> None:
+    """Every curve split into round(length / cell_size) (>= 1) equal cells, every
+    surface transfinite (the pieces are rectangles with 4 corners)."""
+    import gmsh
+
+    geo = gmsh.model.geo
+    for _, c in gmsh.model.getEntities(1):
+        (_, a), (_, b) = gmsh.model.getBoundary([(1, c)], oriented=False)
+        pa = gmsh.model.getValue(0, abs(a), [])
+        pb = gmsh.model.getValue(0, abs(b), [])
+        n = max(1, int(round(math.dist(pa, pb) / cell_size)))
+        geo.mesh.setTransfiniteCurve(c, n + 1)
+    for _, s in gmsh.model.getEntities(2):
+        geo.mesh.setTransfiniteSurface(s)
+    geo.synchronize()
+
+
+def _group_entities(dim: int) -> dict[int, str]:
+    """{entity tag: physical name} of the physical groups of dimension `dim`."""
+    import gmsh
+
+    out = {}
+    for d, tag in gmsh.model.getPhysicalGroups(dim):
+        name = gmsh.model.getPhysicalName(d, tag)
+        for e in gmsh.model.getEntitiesForPhysicalGroup(d, tag):
+            out[int(e)] = name
+    return out
+
+
+def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: float,
+                       thickness: float | None = None,
+                       style: MeshStyle | None = None) -> ExtrudedMesh:
+    """Mesh the scene with quads of size `cell_size`, extrude one layer of `thickness`
+    (default `cell_size`) in y, write MSH 2.2 to `path` (atomically).
+
+    style: None picks STRUCTURED when every region is rectilinear, else UNSTRUCTURED;
+    asking for STRUCTURED on other polygons is a ValueError.
+    """
+    import gmsh
+
+    check_supported(geometry)
+    if not cell_size > 0:
+        raise ValueError(f"cell_size must be > 0, got {cell_size!r}")
+    t = float(cell_size if thickness is None else thickness)
+    if not t > 0:
+        raise ValueError(f"thickness must be > 0, got {thickness!r}")
+    regions, bounds = _specs(geometry)
+    kinds = {b.name: b.kind for b in bounds}
+    owner = {r.name: r.name for r in regions}
+    ends = np.array([p for b in bounds for seg in b.segments for p in seg], float)
+    split = rectangle_pieces(regions, ends) if style != MeshStyle.UNSTRUCTURED else None
+    if style == MeshStyle.STRUCTURED and split is None:
+        raise ValueError(f"scene {geometry.scene!r}: style structured needs rectilinear regions")
+    if split is not None:
+        regions, owner = split
+    used = MeshStyle.STRUCTURED if split is not None else MeshStyle.UNSTRUCTURED
+    with gmsh_session(f"{geometry.scene}_foam"):
+        add_planar_model(regions, bounds, mesh_size=float(cell_size))
+        surf_name = {s: owner[n] for s, n in _group_entities(2).items()}
+        curve_name = _group_entities(1)
+        gmsh.model.removePhysicalGroups()
+        for name in set(owner) | set(curve_name.values()):
+            gmsh.model.removePhysicalName(name)
+        base = sorted(surf_name)
+        geo = gmsh.model.geo
+        if used == MeshStyle.STRUCTURED:
+            _make_transfinite(float(cell_size))
+        for s in base:
+            geo.mesh.setRecombine(2, s)
+        gmsh.option.setNumber("Mesh.Algorithm", 8)  # Frontal-Delaunay for quads
+        gmsh.option.setNumber("Mesh.RecombineAll", 1)
+        geo.extrude([(2, s) for s in base], 0.0, 0.0, t, numElements=[1], recombine=True)
+        geo.synchronize()
+
+        zone_vols: dict[str, list[int]] = {}
+        for _, v in gmsh.model.getEntities(3):
+            below = [int(s) for s in gmsh.model.getAdjacencies(3, v)[1]]
+            src = [s for s in below if s in surf_name]
+            if len(src) != 1:
+                raise RuntimeError(f"extruded volume {v} does not come from one scene surface")
+            zone_vols.setdefault(surf_name[src[0]], []).append(v)
+        patch_surfs: dict[str, list[int]] = {}
+        tops = []
+        for _, s in gmsh.model.getEntities(2):
+            if s in surf_name:
+                continue
+            up = gmsh.model.getAdjacencies(2, s)[0]
+            named = [curve_name[abs(int(c))] for c in gmsh.model.getAdjacencies(2, s)[1]
+                     if abs(int(c)) in curve_name]
+            if len(up) != 1:
+                continue  # an internal face (water/air interface): no patch
+            if named:
+                patch_surfs.setdefault(named[0], []).append(s)
+            else:
+                tops.append(s)
+        tag = 1
+        zones = {}
+        region_kind = {owner[r.name]: r.kind for r in regions}
+        for name, vols in zone_vols.items():
+            gmsh.model.addPhysicalGroup(3, vols, tag=tag, name=name)
+            zones[name] = region_kind[name]
+            tag += 1
+        patches: dict[str, BoundaryKind | None] = {}
+        for name, surfs in patch_surfs.items():
+            gmsh.model.addPhysicalGroup(2, sorted(surfs), tag=tag, name=name)
+            patches[name] = kinds[name]
+            tag += 1
+        # extrusion runs along gmsh +z: base surfaces at gmsh z = 0, tops at z = t
+        gmsh.model.addPhysicalGroup(2, sorted(tops), tag=tag, name=FRONT)
+        gmsh.model.addPhysicalGroup(2, base, tag=tag + 1, name=BACK)
+        patches[FRONT] = patches[BACK] = None
+        gmsh.model.mesh.generate(3)
+        # rotate: (x, y, z)_gmsh -> (x, t - z, y): scene z up, slab 0 <= y <= t,
+        # base (gmsh z = 0) at y = t (back), tops at y = 0 (front)
+        gmsh.model.mesh.affineTransform([1, 0, 0, 0, 0, 0, -1, t, 0, 1, 0, 0])
+        counts = {}
+        for etype in gmsh.model.mesh.getElementTypes(3):
+            name = gmsh.model.mesh.getElementProperties(etype)[0]
+            counts[name.split()[0]] = len(gmsh.model.mesh.getElementsByType(etype)[0])
+        other = set(counts) - {"Hexahedron", "Prism"}
+        if other:
+            raise RuntimeError(f"extrusion produced unexpected 3D elements {sorted(other)}")
+        msh = write_msh_atomic(path)
+    return ExtrudedMesh(msh_path=Path(msh), thickness=t, zones=zones, patches=patches,
+                        n_hex=counts.get("Hexahedron", 0), n_prism=counts.get("Prism", 0),
+                        style=used)
+
+
+def patch_type(kind: BoundaryKind | None) -> str:
+    return "empty" if kind is None else PATCH_TYPES[kind]
+
+
+def set_patch_types(case_dir: str | Path, types: dict[str, str]) -> dict[str, int]:
+    """Set ``type`` of each patch in constant/polyMesh/boundary (foamlib); return the
+    face count of every patch. KeyError names a patch the mesh lacks; a patch of the
+    mesh not in `types` (e.g. defaultFaces) with faces is an error."""
+    path = Path(case_dir) / "constant" / "polyMesh" / "boundary"
+    entries = read_foam_file(path)[None]
+    present = {name for name, _ in entries}
+    missing = set(types) - present
+    if missing:
+        raise KeyError(f"{path}: patches {sorted(missing)} missing (have {sorted(present)})")
+    new, faces = [], {}
+    for name, d in entries:
+        d = dict(d)
+        faces[name] = int(d["nFaces"])
+        if name not in types:
+            if faces[name]:
+                raise ValueError(f"{path}: patch {name!r} ({faces[name]} faces) comes from no "
+                                 "boundary of the scene")
+            continue  # an empty leftover (0 faces): dropped, startFaces stay valid
+        d["type"] = types[name]
+        d.pop("physicalType", None)
+        if types[name] == "wall":
+            d["inGroups"] = ["wall"]
+        new.append((name, d))
+    write_foam_file(path, {None: new}, class_="polyBoundaryMesh",
+                    location="constant/polyMesh", object_="boundary")
+    return {name: faces[name] for name, _ in new}
+
+
+def count_cells(case_dir: str | Path) -> int:
+    """nCells from the ``note`` of constant/polyMesh/owner (as written by OpenFOAM)."""
+    path = Path(case_dir) / "constant" / "polyMesh" / "owner"
+    with open(path, "rb") as f:
+        head = f.read(4096).decode(errors="replace")
+    m = re.search(r"nCells:\s*(\d+)", head)
+    if not m:
+        raise ValueError(f"{path}: no nCells in its header note")
+    return int(m.group(1))

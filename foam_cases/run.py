@@ -1,0 +1,251 @@
+"""`run_case`: a scene through OpenFOAM, from its geometry to probes.csv.
+
+Steps (each logged in the case folder, ``out_dir/case``):
+
+1. the 2D scene meshed and extruded one cell thick (`foam_cases.mesh`),
+   gmshToFoam, patch types set;
+2. probe plan and function objects (`foam_cases.probes`), case dictionaries
+   (`foam_cases.case`), provenance in ``case/spillbench.json``;
+3. setFields (initial alpha.water from the WATER regions), a hydrostatic initial
+   p_rgh (`foam_cases.initial`), decomposePar when n_procs > 1;
+4. interFoam (serial, or ``mpirun -np N interFoam -parallel``) under watch
+   (`foam_cases.runner`);
+5. the probes on every written time: depth from alpha.water over the cells each line
+   crosses (found once, before the run), pressure by ``interFoam -postProcess -dict
+   system/sampling`` (in parallel too); ``out_dir/probes.csv`` in the common probe-series format (what was measured up to
+   a crash, too) and ``out_dir/summary.json`` (the `FoamResult`).
+
+Configuration errors (bad arguments, a scene feature the OpenFOAM case lacks, e.g. a
+moving gate) raise; anything that goes wrong while OpenFOAM runs -- a missing
+program, a failing utility, a crash or blow-up of the solver -- is returned as
+``stable=False`` with a one-line `cause`.
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import shutil
+import time
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from geometry.model import SceneGeometry
+from geometry.series import atomic_write
+from foam_cases.case import CaseSettings, case_files, h_ref_value, p_rgh_field, write_case
+from foam_cases.env import openfoam_version
+from foam_cases.foamio import write_foam_file
+from foam_cases.initial import cell_centres, hydrostatic_p_rgh
+from foam_cases.mesh import FoamMesh, check_supported, count_cells, patch_type, \
+    set_patch_types, write_extruded_msh
+from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
+    write_line_sampling
+from foam_cases.probes import ProbePlan, collect_series, function_objects, line_specs, \
+    plan_probes, write_probe_series
+from foam_cases.runner import FoamRunError, run_solver, run_utility
+
+VELOCITY_LIMIT = 100.0
+"""m/s: a run whose Courant number and time step imply faster flow has blown up."""
+
+
+@dataclass
+class FoamResult:
+    """Summary of one OpenFOAM run (what the benchmark's summary records)."""
+
+    scene: str
+    n_cells: int
+    n_procs: int
+    cell_size: float
+    end_time: float
+    t_end: float  # last simulated time reached [s]
+    n_steps: int
+    wall_time_s: float  # the solver alone
+    cpu_time_s: float  # the solver, all processes (user + system)
+    setup_time_s: float  # mesh, case files, setFields, decomposePar
+    stable: bool
+    cause: str = ""
+    max_courant: float = 0.0
+    case_dir: Path | None = None
+    series_path: Path | None = None
+    log_path: Path | None = None
+    patch_faces: dict[str, int] = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        for k in ("case_dir", "series_path", "log_path"):
+            d[k] = None if d[k] is None else str(d[k])
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                for k, v in d.items()}
+
+
+def build_mesh(geometry: SceneGeometry, case_dir: str | Path, *, cell_size: float,
+               thickness: float | None = None) -> FoamMesh:
+    """Mesh the scene into ``case_dir/constant/polyMesh`` (gmsh -> gmshToFoam -> types).
+
+    gmshToFoam needs a system/controlDict; a minimal one is written if absent (the
+    case writer replaces it). FoamRunError when gmshToFoam fails or is missing.
+    """
+    case_dir = Path(case_dir)
+    ext = write_extruded_msh(geometry, case_dir / "gmsh" / f"{geometry.scene}.msh",
+                             cell_size=cell_size, thickness=thickness)
+    control = case_dir / "system" / "controlDict"
+    if not control.exists():
+        write_foam_file(control, {"application": "interFoam", "startFrom": "startTime",
+                                  "startTime": 0, "stopAt": "endTime", "endTime": 0,
+                                  "deltaT": 1, "writeControl": "timeStep",
+                                  "writeInterval": 1}, location="system")
+    poly = case_dir / "constant" / "polyMesh"
+    if poly.exists():
+        shutil.rmtree(poly)
+    run_utility(case_dir, "gmshToFoam", [str(ext.msh_path.relative_to(case_dir))])
+    types = {name: patch_type(kind) for name, kind in ext.patches.items()}
+    faces = set_patch_types(case_dir, types)
+    n_cells = count_cells(case_dir)
+    if n_cells != ext.n_cells:
+        raise FoamRunError(f"gmshToFoam made {n_cells} cells of the {ext.n_cells} in "
+                           f"{ext.msh_path}")
+    return FoamMesh(case_dir=case_dir, cell_size=float(cell_size), thickness=ext.thickness,
+                    n_cells=n_cells, zones=ext.zones, patch_types=types,
+                    patch_kinds=dict(ext.patches), patch_faces=faces)
+
+
+def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings,
+                        extra: Mapping[str, Mapping[str, Any]] | None) -> None:
+    """Hydrostatic 0/p_rgh (`foam_cases.initial`) from the cell centres (written by
+    ``postProcess -func writeCellCentres``, removed again)."""
+    run_utility(case, "postProcess", ["-func", "writeCellCentres", "-time", "0"],
+                log_name="writeCellCentres")
+    centres = cell_centres(case)
+    for name in ("C", "Cx", "Cy", "Cz", "V"):
+        (case / "0" / name).unlink(missing_ok=True)
+    values = hydrostatic_p_rgh(geometry, centres, h_ref=h_ref_value(geometry),
+                               rho_water=s.rho_water, rho_air=s.rho_air, gravity=s.gravity)
+    f = p_rgh_field(mesh, values)
+    write_case(case, [f], {k: v for k, v in (extra or {}).items() if k == f.path})
+
+
+def find_line_cells(case: Path, mesh: FoamMesh, plan: ProbePlan) -> list[LineCells] | None:
+    """The cells every depth line crosses (`foam_cases.depth`): 0/cellIndex sampled
+    by ``postProcess`` on time 0, then removed (before decomposePar)."""
+    if not plan.depths:
+        return None
+    specs = line_specs(plan)
+    write_line_sampling(case, mesh, specs)
+    try:
+        run_utility(case, "postProcess", ["-dict", LINES_DICT, "-time", "0",
+                                          "-fields", f"({CELL_INDEX})"], log_name="depthLines")
+    finally:
+        (case / "0" / CELL_INDEX).unlink(missing_ok=True)
+    try:
+        return read_line_cells(case, [name for name, _, _ in specs])
+    except ValueError as exc:
+        raise FoamRunError(f"depth lines: {exc}", case / "log.depthLines") from None
+
+
+def _versions() -> dict[str, str]:
+    import foamlib
+    import gmsh
+
+    return {"openfoam": openfoam_version() or "unknown", "foamlib": foamlib.__version__,
+            "gmsh": gmsh.__version__, "python": platform.python_version()}
+
+
+def _write_json(path: Path, data: Mapping[str, Any]) -> None:
+    atomic_write(path, lambda f: f.write(json.dumps(data, indent=2, default=str) + "\n"))
+
+
+def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
+             output_interval: float, out_dir: str | Path, n_procs: int = 1,
+             max_co: float = 0.5, extra: Mapping[str, Mapping[str, Any]] | None = None,
+             timeout_s: float | None = None, settings: Mapping[str, Any] | None = None,
+             progress: bool = False) -> FoamResult:
+    """Run `geometry` with interFoam; write ``out_dir/probes.csv`` and keep the case in
+    ``out_dir/case`` (replaced if it exists).
+
+    cell_size: mesh size [m] (also the slab thickness); end_time, output_interval [s]
+    (probes and fields every output_interval); n_procs > 1 runs decomposePar +
+    mpirun; max_co: maxCo and maxAlphaCo. extra: overrides deep-merged into case files,
+    keyed by their path in the case, e.g. ``{"system/fvSolution": {"PIMPLE":
+    {"nCorrectors": 2}}}`` (None deletes a keyword). settings: further `CaseSettings`
+    fields (rho_water, sigma, ...). timeout_s: wall-clock limit of the solver.
+    progress: a status line on stderr every few seconds while interFoam runs.
+    """
+    check_supported(geometry)
+    s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
+                     n_procs=n_procs, **dict(settings or {}))
+    if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
+        raise ValueError(f"cell_size must be a finite number > 0, got {cell_size!r}")
+    out = Path(out_dir)
+    case = out / "case"
+    if case.exists():
+        shutil.rmtree(case)
+    case.mkdir(parents=True)
+    series_path = out / "probes.csv"
+    series_path.unlink(missing_ok=True)
+
+    t0 = time.perf_counter()
+
+    def failed(cause: str, mesh: FoamMesh | None = None, log: Path | None = None) -> FoamResult:
+        res = FoamResult(scene=geometry.scene, n_cells=mesh.n_cells if mesh else 0,
+                         n_procs=n_procs, cell_size=float(cell_size), end_time=float(end_time),
+                         t_end=math.nan, n_steps=0, wall_time_s=0.0, cpu_time_s=0.0,
+                         setup_time_s=time.perf_counter() - t0, stable=False, cause=cause,
+                         case_dir=case, log_path=log,
+                         patch_faces=mesh.patch_faces if mesh else {})
+        _write_json(out / "summary.json", res.to_dict())
+        return res
+
+    mesh = None
+    try:
+        mesh = build_mesh(geometry, case, cell_size=cell_size)
+        plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
+        files = case_files(geometry, mesh, s, function_objects(plan))
+        write_case(case, files, extra)
+        _write_json(case / "spillbench.json", {
+            "scene": geometry.scene, "parameters": geometry.parameters,
+            "cell_size": cell_size, "settings": asdict(s), "extra": extra or {},
+            "n_cells": mesh.n_cells, "patches": mesh.patch_types,
+            "zones": {k: v.value for k, v in mesh.zones.items()},
+            "probe_columns": plan.names, "versions": _versions(),
+        })
+        run_utility(case, "setFields")
+        initialise_pressure(case, geometry, mesh, s, extra)
+        lines = find_line_cells(case, mesh, plan)
+        if n_procs > 1:
+            run_utility(case, "decomposePar", ["-force"])
+    except FoamRunError as exc:
+        return failed(str(exc), mesh, exc.log)
+    setup = time.perf_counter() - t0
+
+    dt_min = max_co * cell_size / VELOCITY_LIMIT
+    run = run_solver(case, end_time=end_time, n_procs=n_procs, co_limit=max(20.0 * max_co, 5.0),
+                     dt_min=dt_min, timeout=timeout_s, progress=progress,
+                     label=f"interFoam {geometry.scene}")
+    cause = run.cause
+    t, columns = np.zeros(0), {}
+    if plan.names:
+        try:
+            if plan.sensors:
+                run_utility(case, "interFoam", ["-postProcess", "-dict", "system/sampling"],
+                            log_name="sampling", parallel=n_procs)
+            t, columns = collect_series(case, plan, mesh.n_cells, lines)
+        except (FoamRunError, ValueError) as exc:
+            cause = "; ".join(c for c in (cause, f"probe sampling: {exc}") if c)
+    if t.size:
+        write_probe_series(series_path, geometry, t, columns, {
+            "cell_size": cell_size, "n_cells": mesh.n_cells, "stable": not cause,
+            "cause": cause})
+    res = FoamResult(scene=geometry.scene, n_cells=mesh.n_cells, n_procs=n_procs,
+                     cell_size=float(cell_size), end_time=float(end_time), t_end=run.t_end,
+                     n_steps=run.n_steps, wall_time_s=run.wall_time_s,
+                     cpu_time_s=run.cpu_time_s, setup_time_s=setup, stable=not cause,
+                     cause=cause, max_courant=run.max_courant, case_dir=case,
+                     series_path=series_path if t.size else None, log_path=run.log_path,
+                     patch_faces=mesh.patch_faces)
+    _write_json(out / "summary.json", res.to_dict())
+    return res
+
