@@ -12,8 +12,10 @@ Steps (each logged in the case folder, ``out_dir/case``):
    (`foam_cases.runner`);
 5. the probes on every written time: depth from alpha.water over the cells each line
    crosses (found once, before the run), pressure by ``interFoam -postProcess -dict
-   system/sampling`` (in parallel too); ``out_dir/probes.csv`` in the common probe-series format (what was measured up to
-   a crash, too) and ``out_dir/summary.json`` (the `FoamResult`).
+   system/sampling`` (in parallel too); ``out_dir/probes.csv`` in the common
+   probe-series format (what was measured up to a crash, too) and
+   ``out_dir/foam_result.json`` (the `FoamResult`; benchmarks/ writes its own
+   summary.json beside it).
 
 Configuration errors (bad arguments, a scene feature the OpenFOAM case lacks, e.g. a
 moving gate) raise; anything that goes wrong while OpenFOAM runs -- a missing
@@ -47,6 +49,9 @@ from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells,
 from foam_cases.probes import ProbePlan, collect_series, function_objects, line_specs, \
     plan_probes, write_probe_series
 from foam_cases.runner import FoamRunError, run_solver, run_utility
+
+RESULT_FILE = "foam_result.json"
+"""`FoamResult.to_dict()` of the run, in out_dir."""
 
 VELOCITY_LIMIT = 100.0
 """m/s: a run whose Courant number and time step imply faster flow has blown up."""
@@ -196,7 +201,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
                          setup_time_s=time.perf_counter() - t0, stable=False, cause=cause,
                          case_dir=case, log_path=log,
                          patch_faces=mesh.patch_faces if mesh else {})
-        _write_json(out / "summary.json", res.to_dict())
+        _write_json(out / RESULT_FILE, res.to_dict())
         return res
 
     mesh = None
@@ -246,6 +251,6 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
                      cause=cause, max_courant=run.max_courant, case_dir=case,
                      series_path=series_path if t.size else None, log_path=run.log_path,
                      patch_faces=mesh.patch_faces)
-    _write_json(out / "summary.json", res.to_dict())
+    _write_json(out / RESULT_FILE, res.to_dict())
     return res
 

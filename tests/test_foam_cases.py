@@ -270,7 +270,7 @@ def test_crashes_are_reported_in_one_line(openfoam, tmp_path, monkeypatch):
         "system/fvSchemes": {"divSchemes": {"div(rhoPhi,U)": ("Gauss", "noSuchScheme")}}})
     assert not fatal.stable and "\n" not in fatal.cause
     assert "FOAM FATAL IO ERROR: Unknown discretisation type noSuchScheme at t = " in fatal.cause
-    summary = json.loads((tmp_path / "fatal" / "summary.json").read_text())
+    summary = json.loads((tmp_path / "fatal" / "foam_result.json").read_text())
     assert summary["stable"] is False and summary["cause"] == fatal.cause
     monkeypatch.setenv("PATH", str(tmp_path / "no-bin"))
     missing = run_case(geo, out_dir=tmp_path / "missing", **base)
