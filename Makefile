@@ -10,8 +10,9 @@ JOBS ?= 2
 
 setup: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml scripts/install_system_deps.sh
+$(VENV)/.installed: pyproject.toml scripts/install_system_deps.sh scripts/install_openfoam.sh
 	bash scripts/install_system_deps.sh
+	bash scripts/install_openfoam.sh
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
 	$(VENV)/bin/pip install --quiet -e '.[dev]'

@@ -127,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     except SceneError as err:
         print(f"spillbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except NotImplementedError as err:  # a scene feature a solver does not have yet
+        print(f"spillbench: error: not available: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 DUALSPHYSICS_S = {0.02: 17.3, 0.015: 42.7, 0.01: 142.2}
-SCALING_SIZES = {"10k": 70, "40k": 140, "160k": 280}  # column height / dp -> ~N particles
+SCALING_SIZES = {"10k": 140, "40k": 280, "160k": 560}  # column height / dp: 9.8k, 39k, 157k fluid particles
 
 
 def _scaling_case(cells: int, steps: int) -> dict:

@@ -17,7 +17,7 @@ def solver_params(solver: str):
     if solver == "sph":
         return SPH_PARAMS
     if solver == "openfoam":
-        from foam_cases.options import FOAM_PARAMS  # noqa: PLC0415 (optional layer)
+        from benchmarks.scenes.foam_options import FOAM_PARAMS  # noqa: PLC0415
 
         return FOAM_PARAMS
     raise SceneError(f"--solver={solver!r} is not allowed: one of sph, openfoam")
@@ -90,8 +90,30 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool) -> dict
 
 
 def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
-    from foam_cases.run import run_scene_case  # noqa: PLC0415
+    from foam_cases import run_case  # noqa: PLC0415
 
+    o = spec.solver_options
+    res = run_case(geometry, cell_size=spec.dp, end_time=spec.end_time,
+                   output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],
+                   max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress)
     rec = _base_record(spec)
-    rec.update(run_scene_case(geometry, spec, out, progress=progress))
+    d = res.to_dict()
+    rec.update({
+        "n_cells": d["n_cells"], "n_steps": d["n_steps"], "t_end": d["t_end"],
+        "wall_time_s": d["wall_time_s"] + d["setup_time_s"], "solver_wall_time_s": d["wall_time_s"],
+        "setup_time_s": d["setup_time_s"], "cpu_time_s": d["cpu_time_s"],
+        "peak_memory_mb": _children_peak_mb(), "stable": d["stable"], "cause": d["cause"] or None,
+        "monitors": {"max_courant": d["max_courant"]},
+        "mesh": {"cell_size": d["cell_size"], "n_cells": d["n_cells"], "patch_faces": d["patch_faces"]},
+        "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"]},
+        "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],
+                  "geometry": f"geometry/{geometry.scene}.msh"},
+    })
     return rec
+
+
+def _children_peak_mb() -> float:
+    """Peak resident memory of the largest finished child process (interFoam) [MB]."""
+    import resource  # noqa: PLC0415
+
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0

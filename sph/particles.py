@@ -72,8 +72,11 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         "cell": np.zeros(n, np.int64),
         "order": np.zeros(n, np.int64),
         "start": np.zeros(grid.ncells + 2, np.int64),
-        "scratch_rows": np.zeros((max(dim, 3), n), f8),
-        "scratch_f8": np.zeros(n, f8),
+        # reorder scratch (sph.step permute): rows pos | vel | [vel_m1] | [tau];
+        # scalars rho | mass | fluid | rho_m1
+        "scratch_rows": np.zeros((2 * dim + (0 if config.integrator is Integrator.SYMPLECTIC else dim)
+                                  + (3 if config.sps else 0), n), f8),
+        "scratch_f8": np.zeros((4, n), f8),
         "scratch_i8": np.zeros(n, np.int8),
         "scratch_i16": np.zeros(n, np.int16),
     }

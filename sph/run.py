@@ -166,7 +166,7 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     )
     frames = FrameWriter(out / "vtk")
     meta = {"solver": "sph", "scene": geometry.scene, "dp": config.dp,
-            "probes": json.dumps([probe_to_dict(p) for p in geometry.probes])}
+            "probes": [probe_to_dict(p) for p in geometry.probes]}
 
     # compile (and take the first neighbour sort) with a zero-length advance
     tc = time.perf_counter()

@@ -27,7 +27,7 @@ from sph.eos import make_eos
 from sph.filters import make_shepard
 from sph.integrators import make_symplectic, make_verlet
 from sph.interactions import make_interactions
-from sph.neighbours import Grid, gather_1d, gather_rows, make_neighbour_functions
+from sph.neighbours import Grid, make_neighbour_functions
 from sph.sps import make_sps_stress
 from sph.timestep import make_time_step
 
@@ -81,23 +81,56 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     if shepard_on:
         stages.append("shepard")
 
+    dim = config.dim
+    off_m1 = 2 * dim  # scratch_rows layout: pos | vel | [vel_m1] | [tau]
+    off_tau = off_m1 + (0 if symplectic else dim)
+
+    @numba.njit(parallel=True, boundscheck=False)
+    def permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
+                scratch_rows, scratch_f8, scratch_i8, scratch_i16):
+        """Apply the cell order to every carried array: one gather pass into the
+        scratch arrays and one copy back (two parallel regions for all arrays)."""
+        for i in numba.prange(n):
+            j = order[i]
+            for d in range(dim):
+                scratch_rows[d, i] = pos[d, j]
+                scratch_rows[dim + d, i] = vel[d, j]
+            if not symplectic:
+                for d in range(dim):
+                    scratch_rows[off_m1 + d, i] = vel_m1[d, j]
+                scratch_f8[3, i] = rho_m1[j]
+            if sps_on:
+                for d in range(3):
+                    scratch_rows[off_tau + d, i] = tau[d, j]
+            scratch_f8[0, i] = rho[j]
+            scratch_f8[1, i] = mass[j]
+            scratch_f8[2, i] = fluid[j]
+            scratch_i8[i] = kind[j]
+            scratch_i16[i] = body[j]
+        for i in numba.prange(n):
+            for d in range(dim):
+                pos[d, i] = scratch_rows[d, i]
+                vel[d, i] = scratch_rows[dim + d, i]
+            if not symplectic:
+                for d in range(dim):
+                    vel_m1[d, i] = scratch_rows[off_m1 + d, i]
+                rho_m1[i] = scratch_f8[3, i]
+            if sps_on:
+                for d in range(3):
+                    tau[d, i] = scratch_rows[off_tau + d, i]
+            rho[i] = scratch_f8[0, i]
+            mass[i] = scratch_f8[1, i]
+            fluid[i] = scratch_f8[2, i]
+            kind[i] = scratch_i8[i]
+            body[i] = scratch_i16[i]
+
     @numba.njit
     def reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                 scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau):
         assign_cells(n, pos, cell)
         counting_sort(n, cell, start, order)
-        gather_rows(pos, order, n, scratch_rows)
-        gather_rows(vel, order, n, scratch_rows)
-        gather_1d(rho, order, n, scratch_f8)
-        gather_1d(mass, order, n, scratch_f8)
-        gather_1d(fluid, order, n, scratch_f8)
-        gather_1d(kind, order, n, scratch_i8)
-        gather_1d(body, order, n, scratch_i16)
-        if not symplectic:
-            gather_rows(vel_m1, order, n, scratch_rows)
-            gather_1d(rho_m1, order, n, scratch_f8)
-        if sps_on:
-            gather_rows(tau, order, n, scratch_rows)
+        permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
+                scratch_rows, scratch_f8, scratch_i8, scratch_i16)
         n_active = start[ncells]
         assign_cells(n_active, pos, cell)
         return n_active

@@ -91,6 +91,7 @@ def test_allocation_follows_the_configuration(cases):
     assert full["xsph"].shape == (2, n)
     assert full["rho_filtered"].shape == (n,)
     extra = sum(full[k].nbytes for k in ("tau", "grad_v", "xsph", "rho_filtered"))
+    extra += 3 * n * 8  # the reorder scratch carries tau's three rows too
     assert full.nbytes - plain.nbytes == extra
 
 

@@ -1,0 +1,12 @@
+"""OpenFOAM (interFoam) parameters a scene run accepts through ``--set`` (beside the
+scene's own). The mesh cell size is the run's dp (`--resolution` / `--dp`), so SPH and
+OpenFOAM at one resolution have the same spacing."""
+from __future__ import annotations
+
+from benchmarks.scenes.params import Param
+
+FOAM_PARAMS: tuple[Param, ...] = (
+    Param("max_co", float, 0.5, doc="interFoam maxCo and maxAlphaCo (adjustTimeStep)", lo=0.01, hi=5.0),
+    Param("n_procs", int, 1, "processes", "1: serial; > 1: decomposePar + mpirun -np N", lo=1, hi=1024),
+    Param("timeout_s", float, 0.0, "s", "wall-clock limit of interFoam; 0: none", lo=0.0, hi=1.0e6),
+)
