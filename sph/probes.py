@@ -1,9 +1,12 @@
 """SPH evaluation of the solver-neutral probes of `geometry.probes`.
 
-* Depth gauge / depth profile: along the vertical line at x the kernel-interpolated
-  fluid density rho_I(z) = sum_j m_j W(x - x_j, z - z_j) is sampled every dp/4 from one
-  kernel support below the bed up. The depth is the water volume per unit length of
-  the line, depth = int rho_I dz / rho0 (trapezoid rule): the same quantity as
+* Depth gauge / depth profile: the water volume per unit length of the vertical line
+  at x, depth = int rho_I dz / rho0 with the kernel-interpolated fluid density
+  rho_I(z) = sum_j m_j W(x - x_j, z - z_j). The integral over z is done exactly, per
+  particle: int W dz = W1(|x - x_j|), the kernel's one-dimensional marginal (tabulated
+  once, 2048 intervals over [0, 2h], linear interpolation), so
+  depth = sum_j m_j W1(|x - x_j|) / rho0 over the fluid particles whose z_j lies in
+  [z_bed - 2h, z_top]: the same quantity as
   OpenFOAM's int alpha.water dz, so both solvers' depths mean one thing. It is the
   clear-water depth of the momentum balance: an air cavity under an overturning jet or
   in a roller, and spray above the surface, do not count as water. Every fluid
@@ -81,6 +84,88 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
     return interp
 
 
+@lru_cache(maxsize=None)
+def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
+    """W1(s) = int W(sqrt(s^2 + z^2)) dz on s_k = k 2h / n, k = 0..n (W1(2h) = 0).
+
+    Composite Simpson rule over z in [0, sqrt(4h^2 - s^2)] (W is even in z) with 400
+    intervals: exact to ~1e-9 of W1(0) (tests check int W1 ds = 1/2 in 2D)."""
+    w_kernel, _ = make_kernel(config.kernel, config.dim, config.h, fastmath=False)
+    support = config.support
+
+    @numba.njit
+    def build(n, m):
+        table = np.zeros(n + 1)
+        for k in range(n):
+            s = k * support / n
+            top = np.sqrt(max(support * support - s * s, 0.0))
+            dz = top / m
+            acc = w_kernel(s * s) + w_kernel(s * s + top * top)
+            for i in range(1, m):
+                z = i * dz
+                acc += (4.0 if i % 2 else 2.0) * w_kernel(s * s + z * z)
+            table[k] = 2.0 * acc * dz / 3.0
+        return table
+
+    return build(n, 400)
+
+
+@lru_cache(maxsize=None)
+def make_column_integral(config: SolverConfig, grid: Grid):
+    """njit column(xs, zlo, zhi, pos, mass, fluid, start) -> sum_j m_j W1(|x - x_j|)
+    over fluid particles with zlo <= z_j <= zhi, for every line x in xs."""
+    if config.dim != 2:
+        raise NotImplementedError("depth lines are built for 2D scenes (dim=2) only")
+    table = kernel_marginal_table(config)
+    n_tab = table.size - 1
+    inv_ds = n_tab / config.support
+    support = config.support
+    ncx, ncz = grid.shape[0], grid.shape[1]
+    x0, z0 = grid.origin[0], grid.origin[1]
+    inv_cell = 1.0 / grid.cell
+    period = grid.period_x
+
+    @numba.njit(parallel=True, fastmath=True)
+    def column(xs, zlo, zhi, pos, mass, fluid, start):
+        m = xs.size
+        out = np.zeros(m)
+        for k in numba.prange(m):
+            px = xs[k]
+            ix = int(np.floor((px - x0) * inv_cell)) + 1
+            if ix < 1 or ix > ncx - 2:
+                continue
+            iz0 = max(int(np.floor((zlo[k] - z0) * inv_cell)) + 1, 1)
+            iz1 = min(int(np.floor((zhi[k] - z0) * inv_cell)) + 1, ncz - 2)
+            acc = 0.0
+            for ox in range(-1, 2):
+                jx = ix + ox
+                sh = 0.0
+                if period > 0.0:
+                    if jx == 0:
+                        jx = ncx - 2
+                        sh = -period
+                    elif jx == ncx - 1:
+                        jx = 1
+                        sh = period
+                for iz in range(iz0, iz1 + 1):
+                    c = jx + ncx * iz
+                    for j in range(start[c], start[c + 1]):
+                        zj = pos[1, j]
+                        if zj < zlo[k] or zj > zhi[k]:
+                            continue
+                        d = abs(px - (pos[0, j] + sh))
+                        if d >= support:
+                            continue
+                        u = d * inv_ds
+                        i0 = int(u)
+                        f = u - i0
+                        acc += mass[j] * fluid[j] * ((1.0 - f) * table[i0] + f * table[i0 + 1])
+            out[k] = acc
+        return out
+
+    return column
+
+
 def surface_height(z: np.ndarray, rho_i: np.ndarray, threshold: float) -> float:
     """Highest z where rho_i >= threshold, interpolated to the crossing; nan if dry."""
     wet = np.nonzero(rho_i >= threshold)[0]
@@ -100,9 +185,9 @@ class ProbeSampler:
     def __init__(self, config: SolverConfig, grid: Grid, probes, z_limit: float):
         self.config = config
         self.interp = make_point_interpolation(config, grid)
-        self.lines: list[tuple[str, float, float, np.ndarray]] = []  # column, x, z_bed, z
+        self.lines: list[tuple[str, float, float, float]] = []  # column, x, z_bed, z_top
         self.sensors: list[tuple[str, float, float]] = []
-        spacing = 0.25 * config.dp
+        self.column = make_column_integral(config, grid)
         for probe in probes:
             if isinstance(probe, DepthGauge):
                 stations = [(probe.name, probe.x)]
@@ -114,11 +199,12 @@ class ProbeSampler:
             else:
                 continue
             top = min(probe.z_top, z_limit)
-            z = np.arange(probe.z_bed - config.support, top + spacing, spacing)
             for name, x in stations:
-                self.lines.append((name, x, probe.z_bed, z))
-        pts = [np.stack([np.full(z.size, x), z]) for _, x, _, z in self.lines]
-        pts += [np.array([[x], [z]]) for _, x, z in self.sensors]
+                self.lines.append((name, x, probe.z_bed, top))
+        self.line_x = np.array([x for _, x, _, _ in self.lines], dtype=np.float64)
+        self.line_zlo = np.array([zb - config.support for _, _, zb, _ in self.lines], dtype=np.float64)
+        self.line_zhi = np.array([zt for _, _, _, zt in self.lines], dtype=np.float64)
+        pts = [np.array([[x], [z]]) for _, x, z in self.sensors]
         self.points = np.ascontiguousarray(np.concatenate(pts, axis=1)) if pts else np.zeros((2, 0))
 
     @property
@@ -127,16 +213,18 @@ class ProbeSampler:
 
     def sample(self, state, n: int) -> dict[str, float]:
         """Depth [m] of every gauge/profile station and pressure [Pa] of every sensor."""
+        values: dict[str, float] = {}
+        if self.lines:
+            depth = self.column(self.line_x, self.line_zlo, self.line_zhi, state["pos"],
+                                state["mass"], state["fluid"], state["start"])
+            inv_rho0 = 1.0 / self.config.rho0
+            for k, (name, *_rest) in enumerate(self.lines):
+                values[name] = float(depth[k]) * inv_rho0
         if self.points.shape[1] == 0:
-            return {}
+            return values
         out = self.interp(self.points, state["pos"], state["mass"], state["rho"],
                           state["press"], state["fluid"], state["start"])
-        values: dict[str, float] = {}
         k = 0
-        rho0 = self.config.rho0
-        for name, _x, _z_bed, z in self.lines:
-            values[name] = float(np.trapezoid(out[0, k:k + z.size], z)) / rho0
-            k += z.size
         for name, *_ in self.sensors:
             s_v, s_p = out[1, k], out[2, k]
             values[name] = float(s_p / s_v) if s_v > 0.0 else 0.0

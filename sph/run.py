@@ -172,6 +172,7 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     tc = time.perf_counter()
     t, _, n, _, _ = plan.advance(0.0, 0.0, 0, dt_floor, 0, n, *args, *bodies)  # runs no step
     n = plan.refresh(n, *args)
+    sampler.sample(state, n)  # compiles the probe kernels too: compile_time is all the JIT
     compile_time = time.perf_counter() - tc
 
     steps = 0
