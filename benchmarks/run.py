@@ -36,7 +36,7 @@ def check_writable(out_dir: Path) -> Path:
 
 def run(spec: RunSpec, out_dir: Path, *, progress: bool = True) -> dict:
     """Run ``spec`` into ``out_dir`` and return the summary record (also written)."""
-    out = check_writable(out_dir)
+    out = check_writable(out_dir).resolve()
     started = now()
     scene = spec.scene
     if spec.solver == "sph":

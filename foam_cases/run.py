@@ -184,7 +184,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
                      n_procs=n_procs, **dict(settings or {}))
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
         raise ValueError(f"cell_size must be a finite number > 0, got {cell_size!r}")
-    out = Path(out_dir)
+    out = Path(out_dir).resolve()  # OpenFOAM utilities run with -case from other folders
     case = out / "case"
     if case.exists():
         shutil.rmtree(case)

@@ -1,0 +1,45 @@
+"""SPH probes: the depth of a line is the water volume per unit length (exact column
+integral through the kernel's 1D marginal), the pressure sensor a Shepard average."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from geometry.dam_break import build_hydrostatic
+from geometry.particles import sample_particles
+from sph.config import SolverConfig
+from sph.initial import hydrostatic_initial_density
+from sph.neighbours import make_grid
+from sph.particles import allocate_state
+from sph.probes import ProbeSampler, kernel_marginal_table
+from sph.step import ARRAY_ARGS, make_step
+
+
+@pytest.mark.parametrize("kernel", ["wendland_c2", "cubic_spline"])
+def test_marginal_integrates_to_one(kernel):
+    c = SolverConfig(dp=0.01, c0=10.0, kernel=kernel)
+    table = kernel_marginal_table(c)
+    s = np.linspace(0.0, c.support, table.size)
+    assert abs(2.0 * np.trapezoid(table, s) - 1.0) < 1e-6  # int over the line of int W dz = 1
+    assert table[-1] == 0.0 and np.all(np.diff(table) <= 1e-12)  # decreasing to 0 at 2h
+
+
+def test_tank_depth_and_pressure_at_rest():
+    depth, dp = 0.3, 0.01
+    geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth,
+                            gauges=[("mid", 0.25), ("wall", 0.0)], pressure_sensors=[("p", 0.25, 0.1)])
+    c = SolverConfig(dp=dp, c0=20.0)
+    parts = sample_particles(geo, dp)
+    m = 4 * dp + c.support
+    x0, z0, x1, z1 = geo.bbox
+    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0)
+    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
+    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
+    plan = make_step(c, grid)
+    n = plan.refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    values = ProbeSampler(c, grid, geo.probes, z_limit=z1).sample(state, n)
+    fluid = state["fluid"][:n] > 0
+    expected = float(np.mean(state["mass"][:n][fluid])) / c.rho0 / dp * (depth / dp)  # mass per length / rho0
+    assert values["mid"] == pytest.approx(expected, rel=2e-3)
+    assert values["wall"] == pytest.approx(0.5 * expected, rel=0.05)  # half the kernel is in the wall
+    assert values["p"] == pytest.approx(c.rho0 * c.gravity * (depth - 0.1), rel=0.02)
