@@ -113,7 +113,7 @@ def write_table(out: Path, runs: list[MatrixRun]) -> Path:
                 f"{s.get('n_particles', s.get('n_cells'))} | {s.get('n_steps', '')} | {s['wall_time_s']:.1f} |")
         metrics = s.get("metrics") or {"-": {}}
         for k, (name, m) in enumerate(metrics.items()):
-            cells = [name] + [_fmt(m.get(key)) for key in ("value", "reference", "error", "tolerance", "passed")]
+            cells = [name] + [fmt_value(m.get(key)) for key in ("value", "reference", "error", "tolerance", "passed")]
             lines.append((head if k == 0 else "| | | | | |") + " " + " | ".join(cells) + " |")
     lines.append(f"\nTotal wall time: {total:.1f} s\n")
     path = out / "matrix.md"
@@ -121,7 +121,8 @@ def write_table(out: Path, runs: list[MatrixRun]) -> Path:
     return path
 
 
-def _fmt(v) -> str:
+def fmt_value(v) -> str:
+    """A table cell: '' for None, pass/FAIL for booleans, 4 significant digits."""
     if v is None:
         return ""
     if isinstance(v, bool):

@@ -8,6 +8,7 @@ import json
 import sys
 from pathlib import Path
 
+from benchmarks.matrix import fmt_value
 from geometry.series import atomic_write
 
 
@@ -23,30 +24,20 @@ def collect(root: Path) -> list[dict]:
     return runs
 
 
-def _fmt(v) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "pass" if v else "FAIL"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
-
-
 def markdown(runs: list[dict]) -> str:
     lines = ["# spillbench results", "",
              "| run | scene | solver | resolution | stable | particles / cells | steps | wall [s] | metric | value | reference | tolerance | passed |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
         head = [r["_folder"], r.get("scene", "?"), r.get("solver", "?"), r.get("resolution", ""),
-                _fmt(r.get("stable")) if r.get("stable") is not False else f"no: {r.get('cause')}",
-                _fmt(r.get("n_particles", r.get("n_cells"))), _fmt(r.get("n_steps")), _fmt(r.get("wall_time_s"))]
+                fmt_value(r.get("stable")) if r.get("stable") is not False else f"no: {r.get('cause')}",
+                fmt_value(r.get("n_particles", r.get("n_cells"))), fmt_value(r.get("n_steps")), fmt_value(r.get("wall_time_s"))]
         metrics = r.get("metrics") or {}
         if not metrics:
             lines.append("| " + " | ".join(head + ["(none)", "", "", "", ""]) + " |")
         for k, (name, m) in enumerate(metrics.items()):
             cells = (head if k == 0 else [""] * len(head)) + [
-                name, _fmt(m.get("value")), _fmt(m.get("reference")), _fmt(m.get("tolerance")), _fmt(m.get("passed"))]
+                name, fmt_value(m.get("value")), fmt_value(m.get("reference")), fmt_value(m.get("tolerance")), fmt_value(m.get("passed"))]
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

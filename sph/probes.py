@@ -32,6 +32,19 @@ from sph.kernels import make_kernel
 from sph.neighbours import Grid
 
 
+@numba.njit(inline="always")
+def wrap_column(jx, ncx, period):
+    """Cell column jx of a neighbour walk and the x shift of its particles: with a
+    periodic x axis the padding columns 0 and ncx-1 stand for the last and first real
+    columns, whose particles appear one period away."""
+    if period > 0.0:
+        if jx == 0:
+            return ncx - 2, -period
+        if jx == ncx - 1:
+            return 1, period
+    return jx, 0.0
+
+
 @lru_cache(maxsize=None)
 def make_point_interpolation(config: SolverConfig, grid: Grid):
     """njit interp(points (2, M), pos, mass, rho, press, fluid, cell, start) -> (3, M):
@@ -58,15 +71,7 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
             s_p = 0.0
             for oz in range(-1, 2):
                 for ox in range(-1, 2):
-                    jx = ix + ox
-                    sh = 0.0
-                    if period > 0.0:
-                        if jx == 0:
-                            jx = ncx - 2
-                            sh = -period
-                        elif jx == ncx - 1:
-                            jx = 1
-                            sh = period
+                    jx, sh = wrap_column(ix + ox, ncx, period)
                     c = jx + ncx * (iz + oz)
                     for j in range(start[c], start[c + 1]):
                         dx = px - (pos[0, j] + sh)
@@ -138,15 +143,7 @@ def make_column_integral(config: SolverConfig, grid: Grid):
             iz1 = min(int(np.floor((zhi[k] - z0) * inv_cell)) + 1, ncz - 2)
             acc = 0.0
             for ox in range(-1, 2):
-                jx = ix + ox
-                sh = 0.0
-                if period > 0.0:
-                    if jx == 0:
-                        jx = ncx - 2
-                        sh = -period
-                    elif jx == ncx - 1:
-                        jx = 1
-                        sh = period
+                jx, sh = wrap_column(ix + ox, ncx, period)
                 for iz in range(iz0, iz1 + 1):
                     c = jx + ncx * iz
                     for j in range(start[c], start[c + 1]):

@@ -40,6 +40,9 @@ def test_tank_depth_and_pressure_at_rest():
     values = ProbeSampler(c, grid, geo.probes, z_limit=z1).sample(state, n)
     fluid = state["fluid"][:n] > 0
     expected = float(np.mean(state["mass"][:n][fluid])) / c.rho0 / dp * (depth / dp)  # mass per length / rho0
-    assert values["mid"] == pytest.approx(expected, rel=2e-3)
+    # the column integral is exact per particle; what is left is the lattice sum of the
+    # marginal over the particle columns, sum_i W1(x - x_i) dp = 1 up to the same order
+    # as the kernel's lattice moments at h = sqrt(2) dp (6e-3, tests/test_sph_kernels.py)
+    assert values["mid"] == pytest.approx(expected, rel=5e-3)
     assert values["wall"] == pytest.approx(0.5 * expected, rel=0.05)  # half the kernel is in the wall
     assert values["p"] == pytest.approx(c.rho0 * c.gravity * (depth - 0.1), rel=0.02)

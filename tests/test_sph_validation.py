@@ -76,7 +76,10 @@ def test_hydrostatic_pressure_and_rest(hydrostatic):
     assert rec["stable"], rec["cause"]
     m = _metric(rec, "pressure_error")  # sensors 0.3-0.9 d deep (> 3 dp), mean of the last half
     assert abs(m["error"]) <= 0.02, m
-    assert rec["monitors"]["max_density_deviation"] < 0.01 * 1.05  # < 1 % (5 % slack on the limit)
+    # max |rho/rho0 - 1|: the Tait law itself compresses the water at the bed by
+    # rho0 g d / B / gamma = g d / c0^2 (= 1 % at c0 = 10 sqrt(g d)); allow 10 % above that
+    d = rec["parameters"]["scene_parameters"]["water_depth"]
+    assert rec["monitors"]["max_density_deviation"] < 1.10 * 9.81 * d / rec["c0"] ** 2
     assert rec["monitors"]["max_escaped"] == 0 and rec["monitors"]["max_through_wall"] == 0
     _files_ok(out, rec)
 
@@ -110,9 +113,9 @@ def test_lobovsky_gauges(lobovsky):
 
 @pytest.mark.xfail(strict=True, reason=(
     "known failure (issue 2 stays open): at ci resolution (hr/dp = 6) the SPH bore, fitted "
-    "over 0.15-0.4 s, runs at 1.30 m/s, 10 % above Stoker's 1.186 m/s; the fitted speed "
-    "rises from 1.18 (0.15-0.25 s) to 1.45 m/s (0.25-0.35 s) as the mushroom jet breaks "
-    "forward (thesis paper B saw the same lead of the SPH front)"))
+    "over 0.15-0.4 s, runs at 1.28 m/s, 7.6 % above Stoker's 1.186 m/s; the speed fitted "
+    "on shorter windows rises from about 1.18 (0.15-0.25 s) to 1.4 m/s (0.25-0.35 s) as the "
+    "mushroom jet breaks forward (thesis paper B saw the same lead of the SPH front)"))
 def test_janosi_bore_speed(janosi):
     out, rec = janosi
     assert rec["stable"], rec["cause"]
