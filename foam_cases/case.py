@@ -10,6 +10,26 @@ tutorial, with:
   walls no-slip (``noSlip``, ``fixedFluxPressure``, ``zeroGradient``), the atmosphere
   open (``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0, ``inletOutlet``
   alpha = 0 inflow), front/back ``empty``;
+* an inlet (INLET, `OpenBoundaries` from ``parameters["derived"]``): the prescribed
+  supercritical inflow, per face from the patch's face centres: alpha.water
+  ``fixedValue`` 1 below z = d1 and 0 above, U ``fixedValue`` (v1, 0, 0) below d1 and
+  0 above, p_rgh ``fixedFluxPressure``;
+* an outlet (OUTLET) that holds the tailwater level d2 by its static pressure:
+  p_rgh ``prghPressure``, which fixes p (not p_rgh) on each face and sets p_rgh =
+  p - rho_f g (hRef - z) with the face's own density rho_f. p is the hydrostatic
+  state of a level d2 under the atmosphere at the top, the same state as the initial
+  field (`foam_cases.initial`): ``p = rho_w g (d2 - z) + rho_a g (hRef - d2)`` below
+  d2, ``rho_a g (hRef - z)`` above. Why not a fixed p_rgh: p_rgh = p - rho g (hRef - z)
+  is only constant (``(rho_a - rho_w) g (hRef - d2)`` in the water, 0 in the air) for
+  the right phase on each face; water above d2 would then see p = rho_w g (hRef - z),
+  an overpressure of a water column up to the top, and air below d2 a suction of
+  ``rho_w g (hRef - d2)``, both driving the level away from d2. With p fixed, water
+  above d2 meets the atmosphere's pressure and runs out, air below d2 meets the
+  tailwater's pressure and is pushed back in: the level is held. alpha.water
+  ``inletOutlet`` (water below d2, air above for backflow; zeroGradient outflow), U
+  ``pressureInletOutletVelocity``;
+* initial velocities per water zone from ``parameters["derived"]["initial_velocity"]``
+  (setFields ``volVectorFieldValue U``), at rest elsewhere;
 * the initial alpha.water from the WATER regions: setFields with one ``zoneToCell``
   per water cellZone (the mesh is conforming, so a cell is all water or all air);
 * ``constant/hRef`` at the top of the domain, so that p = p_rgh + rho g (hRef - z)
@@ -33,7 +53,7 @@ from foamlib import DimensionSet
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from foam_cases.foamio import deep_merge, write_foam_file
-from foam_cases.mesh import FoamMesh
+from foam_cases.mesh import FoamMesh, patch_face_centres
 
 ALPHA = "alpha.water"
 
@@ -92,8 +112,101 @@ class CaseFile:
 
 # ---------------------------------------------------------------- boundary conditions
 
-def _bc(kind: BoundaryKind | None, field_name: str) -> dict:
-    """The boundary condition of `field_name` on a patch of this kind (None: empty)."""
+@dataclass(frozen=True)
+class OpenBoundaries:
+    """What the inflow and outflow patches hold, from the scene's parameters
+    (`open_boundaries`), with the face heights of every INLET / OUTLET patch.
+
+    inlet_depth, inlet_velocity: the prescribed inflow (water below inlet_depth at
+    (inlet_velocity, 0, 0), air at rest above); outlet_level: the water level held at
+    the outlet (None: a free outfall, the outlet's own lowest point); h_ref: hRef of
+    p = p_rgh + rho g (hRef - z) (the top of the domain)."""
+
+    inlet_depth: float | None
+    inlet_velocity: float | None
+    outlet_level: float | None
+    h_ref: float
+    rho_water: float
+    rho_air: float
+    gravity: float
+    face_z: Mapping[str, np.ndarray]  # patch -> z of its face centres, in face order
+
+    def wet(self, patch: str, level: float) -> np.ndarray:
+        """1.0 on the faces of `patch` whose centre lies below `level`, else 0.0."""
+        return (np.asarray(self.face_z[patch], float) < level).astype(float)
+
+    def outlet_p(self, patch: str) -> np.ndarray:
+        """p on the outlet faces: hydrostatic under the held level plus the air column
+        above it (the same hydrostatic state as `foam_cases.initial`, so p = 0 at the
+        top of the domain): ``rho_w g (d2 - z) + rho_a g (hRef - d2)`` below d2,
+        ``rho_a g (hRef - z)`` above."""
+        z = np.asarray(self.face_z[patch], float)
+        level = float(np.min(z)) if self.outlet_level is None else self.outlet_level
+        g = self.gravity
+        return np.where(z < level,
+                        self.rho_water * g * (level - z) + self.rho_air * g * (self.h_ref - level),
+                        self.rho_air * g * (self.h_ref - z))
+
+    def outlet_p_rgh(self, patch: str) -> np.ndarray:
+        """The p_rgh that goes with `outlet_p` where the face holds water below the
+        level and air above: p - rho g (hRef - z)."""
+        z = np.asarray(self.face_z[patch], float)
+        level = float(np.min(z)) if self.outlet_level is None else self.outlet_level
+        rho = np.where(z < level, self.rho_water, self.rho_air)
+        return self.outlet_p(patch) - rho * self.gravity * (self.h_ref - z)
+
+
+def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
+                    s: CaseSettings) -> OpenBoundaries | None:
+    """The inflow / outflow of the scene from ``parameters["derived"]`` (as
+    `geometry.hydraulic_jump` records it): ``inlet = {"kind": "velocity", "depth": d1,
+    "velocity": v1}`` (or ``{"kind": "level", "level": H, "velocity": q / H}`` for a
+    tank inflow) and ``outlet_level`` (d2; None: free outfall). None when the mesh has
+    no INLET or OUTLET patch; ValueError when it has an inlet the parameters do not
+    describe."""
+    patches = [p for p, k in mesh.patch_kinds.items()
+               if k in (BoundaryKind.INLET, BoundaryKind.OUTLET)]
+    if not patches:
+        return None
+    derived = dict(geometry.parameters.get("derived") or {})
+    depth = velocity = None
+    if any(mesh.patch_kinds[p] == BoundaryKind.INLET for p in patches):
+        inlet = derived.get("inlet")
+        if not isinstance(inlet, Mapping) or "velocity" not in inlet or not (
+                "depth" in inlet or "level" in inlet):
+            raise ValueError(f"scene {geometry.scene!r} has an inlet patch but its "
+                             "parameters['derived']['inlet'] gives no depth (or level) and "
+                             f"velocity: {inlet!r}")
+        depth = float(inlet["depth"] if "depth" in inlet else inlet["level"])
+        velocity = float(inlet["velocity"])
+        if not (math.isfinite(depth) and depth > 0 and math.isfinite(velocity)):
+            raise ValueError(f"scene {geometry.scene!r}: inlet depth {depth!r} / velocity "
+                             f"{velocity!r} must be finite, depth > 0")
+    level = derived.get("outlet_level")
+    return OpenBoundaries(
+        inlet_depth=depth, inlet_velocity=velocity,
+        outlet_level=None if level is None else float(level), h_ref=h_ref_value(geometry),
+        rho_water=float(s.rho_water), rho_air=float(s.rho_air), gravity=float(s.gravity),
+        face_z={p: patch_face_centres(mesh.case_dir, p)[:, 2] for p in patches})
+
+
+def _patch_value(values: np.ndarray, what: str):
+    """A face list as foamlib should write it: one value when all faces agree (also
+    avoids foamlib's reading of 3 scalars as a vector), else the array."""
+    values = np.asarray(values, float)
+    first = values[0] if values.ndim == 2 else values.flat[0]
+    if np.all(values == first):
+        return first if values.ndim == 2 else float(first)
+    if values.ndim == 1 and values.shape in ((3,), (6,), (9,)):
+        raise ValueError(f"{what}: a nonuniform list of {values.size} scalars cannot be "
+                         "written unambiguously; use a finer mesh")
+    return values
+
+
+def _bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
+        open_: OpenBoundaries | None = None) -> dict:
+    """The boundary condition of `field_name` on a patch of this kind (None: empty);
+    INLET and OUTLET need `open_` (their values per face)."""
     if kind is None:
         return {"type": "empty"}
     if kind == BoundaryKind.WALL:
@@ -104,11 +217,37 @@ def _bc(kind: BoundaryKind | None, field_name: str) -> dict:
         return {"U": {"type": "pressureInletOutletVelocity", "value": np.zeros(3)},
                 "p_rgh": {"type": "totalPressure", "p0": ("uniform", 0.0)},
                 ALPHA: {"type": "inletOutlet", "inletValue": 0.0, "value": 0.0}}[field_name]
+    if kind in (BoundaryKind.INLET, BoundaryKind.OUTLET) and open_ is None:
+        raise ValueError(f"patch {patch!r} ({kind.value}): no inflow/outflow values "
+                         "(open_boundaries gave none)")
+    if kind == BoundaryKind.INLET:
+        # supercritical inflow: water at (v1, 0, 0) on the faces below d1, air at rest above
+        wet = open_.wet(patch, open_.inlet_depth)
+        if field_name == "U":
+            u = np.outer(wet * open_.inlet_velocity, [1.0, 0.0, 0.0])
+            return {"type": "fixedValue", "value": _patch_value(u, f"0/U {patch}")}
+        if field_name == "p_rgh":
+            return {"type": "fixedFluxPressure", "value": 0.0}
+        return {"type": "fixedValue", "value": _patch_value(wet, f"0/{ALPHA} {patch}")}
+    if kind == BoundaryKind.OUTLET:
+        # tailwater held by the static pressure p (not p_rgh) of the level d2: see
+        # `prghPressure` in the module docstring
+        level = open_.outlet_level
+        wet = open_.wet(patch, -math.inf if level is None else level)
+        if field_name == "U":
+            return {"type": "pressureInletOutletVelocity", "value": np.zeros(3)}
+        if field_name == "p_rgh":
+            return {"type": "prghPressure", "rho": "rho",
+                    "p": ("nonuniform", open_.outlet_p(patch)),
+                    "value": _patch_value(open_.outlet_p_rgh(patch), f"0/p_rgh {patch}")}
+        w = _patch_value(wet, f"0/{ALPHA} {patch}")
+        return {"type": "inletOutlet", "inletValue": w, "value": w}
     raise NotImplementedError(f"boundary kind {kind.value!r}: the OpenFOAM case has no boundary "
-                              "conditions for it yet (walls and atmosphere only)")
+                              "conditions for it")
 
 
-def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal) -> CaseFile:
+def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal,
+           open_: OpenBoundaries | None = None) -> CaseFile:
     cls = "volVectorField" if name == "U" else "volScalarField"
     if cls == "volScalarField" and isinstance(internal, np.ndarray):
         if np.all(internal == internal.flat[0]):
@@ -119,13 +258,13 @@ def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal) -> CaseFile:
     return CaseFile(f"0/{name}", {
         "dimensions": dims,
         "internalField": internal,
-        "boundaryField": {p: _bc(k, name) for p, k in mesh.patch_kinds.items()},
+        "boundaryField": {p: _bc(k, name, p, open_) for p, k in mesh.patch_kinds.items()},
     }, cls)
 
 
-def p_rgh_field(mesh: FoamMesh, internal) -> CaseFile:
+def p_rgh_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None) -> CaseFile:
     """0/p_rgh with a uniform value or one value per cell (`foam_cases.initial`)."""
-    return _field(mesh, "p_rgh", DimensionSet(mass=1, length=-1, time=-2), internal)
+    return _field(mesh, "p_rgh", DimensionSet(mass=1, length=-1, time=-2), internal, open_)
 
 
 # ---------------------------------------------------------------- system/
@@ -229,14 +368,36 @@ def fv_solution(s: CaseSettings) -> CaseFile:
     })
 
 
-def set_fields_dict(mesh: FoamMesh) -> CaseFile:
-    """alpha.water = 1 in every WATER cellZone, 0 elsewhere."""
+def set_fields_dict(mesh: FoamMesh, velocities: Mapping[str, float] | None = None) -> CaseFile:
+    """alpha.water = 1 in every WATER cellZone, 0 elsewhere; U = (u, 0, 0) in the
+    zones named in `velocities` (zone -> u [m/s], e.g. the jump's supercritical
+    stream and tailwater), at rest elsewhere."""
+    velocities = dict(velocities or {})
+    unknown = set(velocities) - set(mesh.zones)
+    if unknown:
+        raise ValueError(f"initial velocities for {sorted(unknown)}: the mesh has the zones "
+                         f"{sorted(mesh.zones)}")
     water = [z for z, kind in mesh.zones.items() if kind == RegionKind.WATER]
+    regions = []
+    for z in mesh.zones:
+        values = ["volScalarFieldValue", ALPHA, 1] if z in water else []  # flat triples
+        if z in velocities:
+            values += ["volVectorFieldValue", "U", [float(velocities[z]), 0.0, 0.0]]
+        if values:
+            regions.append(("zoneToCell", {"zone": z, "fieldValues": values}))
     return CaseFile("system/setFieldsDict", {
-        "defaultFieldValues": ["volScalarFieldValue", ALPHA, 0],
-        "regions": [("zoneToCell", {"zone": z, "fieldValues": ["volScalarFieldValue", ALPHA, 1]})
-                    for z in water],
+        "defaultFieldValues": ["volScalarFieldValue", ALPHA, 0] +
+                              (["volVectorFieldValue", "U", [0.0, 0.0, 0.0]]
+                               if velocities else []),
+        "regions": regions,
     })
+
+
+def initial_velocities(geometry: SceneGeometry) -> dict[str, float]:
+    """Zone -> initial x velocity, from ``parameters["derived"]["initial_velocity"]``
+    (the hydraulic jump records the supercritical v1 and the tailwater q / d2)."""
+    derived = geometry.parameters.get("derived") or {}
+    return {str(k): float(v) for k, v in dict(derived.get("initial_velocity") or {}).items()}
 
 
 def decompose_par_dict(n_procs: int) -> CaseFile:
@@ -285,19 +446,20 @@ def turbulence_properties() -> CaseFile:
 def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
                functions: Mapping[str, Any] = ()) -> list[CaseFile]:
     """Every dictionary and initial field of the case (not the mesh)."""
+    open_ = open_boundaries(geometry, mesh, settings)
     files = [
         control_dict(geometry, mesh, settings),
         sampling_dict(functions),
         fv_schemes(),
         fv_solution(settings),
-        set_fields_dict(mesh),
+        set_fields_dict(mesh, initial_velocities(geometry)),
         transport_properties(settings),
         gravity(settings),
         h_ref(geometry),
         turbulence_properties(),
-        _field(mesh, "U", DimensionSet(length=1, time=-1), np.zeros(3)),
-        p_rgh_field(mesh, 0.0),
-        _field(mesh, ALPHA, DimensionSet(), 0.0),
+        _field(mesh, "U", DimensionSet(length=1, time=-1), np.zeros(3), open_),
+        p_rgh_field(mesh, 0.0, open_),
+        _field(mesh, ALPHA, DimensionSet(), 0.0, open_),
     ]
     if settings.n_procs > 1:
         files.append(decompose_par_dict(settings.n_procs))
@@ -324,4 +486,5 @@ def write_case(case_dir: str | Path, files: list[CaseFile],
     return written
 
 
-__all__ = ["ALPHA", "CaseFile", "CaseSettings", "case_files", "p_rgh_field", "write_case"]
+__all__ = ["ALPHA", "CaseFile", "CaseSettings", "OpenBoundaries", "case_files", "open_boundaries",
+           "p_rgh_field", "write_case"]

@@ -1,4 +1,5 @@
-"""Depth along vertical lines: integral of alpha.water, from the cells each line crosses.
+"""Depth (and flow rate) along vertical lines: integral of alpha.water (alpha.water U_x),
+from the cells each line crosses.
 
 ``depth(x) = integral_{z_bed}^{z_top} alpha.water dz`` on the vertical line at x (see
 `foam_cases.probes`). The mesh does not move, so which cells a line crosses, and over
@@ -132,12 +133,16 @@ class AlphaReader:
                 if all((p / n / ALPHA).is_file() for p in self.procs)]
 
     def alpha(self, name: str) -> np.ndarray:
+        return self.field(name, ALPHA)
+
+    def field(self, name: str, field: str, components: int = 0) -> np.ndarray:
+        """`field` at the time folder `name`, (n_cells,) or (n_cells, components)."""
+        shape = (self.n_cells,) if not components else (self.n_cells, components)
         if not self.procs:
-            a = np.broadcast_to(_internal(self.case / name / ALPHA), (self.n_cells,))
-            return np.array(a, float)
-        out = np.full(self.n_cells, math.nan)
+            return np.array(np.broadcast_to(_internal(self.case / name / field), shape), float)
+        out = np.full(shape, math.nan)
         for p, addr in zip(self.procs, self.addressing):
-            out[addr] = np.broadcast_to(_internal(p / name / ALPHA), addr.shape)
+            out[addr] = np.broadcast_to(_internal(p / name / field), addr.shape + shape[1:])
         return out
 
 
@@ -146,12 +151,40 @@ def depth_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
                  ) -> tuple[np.ndarray, np.ndarray]:
     """(t, depth (n_times, n_probes)); probe = (its lines, z_bed, z_top), the depth the
     mean of its lines' integrals (alpha clipped to [0, 1])."""
+    t, depth, _ = line_series(case_dir, n_cells, lines, probes, [])
+    return t, depth
+
+
+def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
+                depths: list[tuple[tuple[int, ...], float, float]],
+                flows: list[tuple[tuple[int, ...], float, float]]
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, depth (n_times, n_depths), flow (n_times, n_flows)) on the written times
+    that have alpha.water (and U, when there are flows). A probe is (its lines, z0,
+    z1): depth the mean over its lines of ``sum_k alpha_k |cell_k & [z0, z1]|``, flow
+    rate per unit width the same with ``alpha_k U_x,k`` (alpha clipped to [0, 1])."""
     reader = AlphaReader(case_dir, n_cells)
-    weights = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in probes]
-    times, rows = [], []
+    wd = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in depths]
+    wf = [[lines[i].weights(z0, z1) for i in cols] for cols, z0, z1 in flows]
+    times, drows, frows = [], [], []
     for t, name in reader.times():
+        if flows and not _has(reader, name, "U"):
+            continue
         a = np.clip(reader.alpha(name), 0.0, 1.0)
-        rows.append([float(np.mean([a[lines[i].cells] @ w for i, w in zip(cols, ws)]))
-                     for (cols, _, _), ws in zip(probes, weights)])
+        drows.append([float(np.mean([a[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                      for (cols, _, _), ws in zip(depths, wd)])
+        if flows:
+            au = a * reader.field(name, "U", 3)[:, 0]
+            frows.append([float(np.mean([au[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                          for (cols, _, _), ws in zip(flows, wf)])
+        else:
+            frows.append([])
         times.append(t)
-    return np.array(times), np.array(rows, float).reshape(len(times), len(probes))
+    n = len(times)
+    return (np.array(times), np.array(drows, float).reshape(n, len(depths)),
+            np.array(frows, float).reshape(n, len(flows)))
+
+
+def _has(reader: AlphaReader, name: str, field: str) -> bool:
+    roots = reader.procs or [reader.case]
+    return all((r / name / field).is_file() for r in roots)

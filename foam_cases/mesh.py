@@ -350,3 +350,19 @@ def count_cells(case_dir: str | Path) -> int:
     if not m:
         raise ValueError(f"{path}: no nCells in its header note")
     return int(m.group(1))
+
+
+def patch_face_centres(case_dir: str | Path, patch: str) -> np.ndarray:
+    """(n_faces, 3) centres of the faces of `patch`, in the patch's face order (the
+    order of its ``value`` lists), from constant/polyMesh/{boundary, faces, points}:
+    the mean of each face's points (exact for the planar quads of the extruded mesh,
+    parallelograms). KeyError names a patch the mesh lacks."""
+    poly = Path(case_dir) / "constant" / "polyMesh"
+    boundary = dict(read_foam_file(poly / "boundary")[None])
+    if patch not in boundary:
+        raise KeyError(f"{poly / 'boundary'}: no patch {patch!r} (have {sorted(boundary)})")
+    start, n = int(boundary[patch]["startFace"]), int(boundary[patch]["nFaces"])
+    points = np.asarray(read_foam_file(poly / "points")[None], float).reshape(-1, 3)
+    faces = read_foam_file(poly / "faces")[None][start:start + n]
+    return np.array([points[np.asarray(f, np.int64)].mean(axis=0) for f in faces],
+                    float).reshape(n, 3)

@@ -13,6 +13,10 @@ Definitions (the OpenFOAM side of `geometry.probes`):
   the two integrals averaged: inside a cell column both are that column's depth; on
   a mesh face (the stations of a profile often are) it is the mean of the columns
   on either side rather than whichever one the search happens to find.
+* Flow rate (FlowSection): the water volume flow per unit width through the vertical
+  segment x, z0..z1, ``q = integral_{z0}^{z1} alpha.water U_x dz`` [m^2/s] -- the same
+  lines and cell weights as depth, with alpha.water * U_x of the crossed cells (the
+  cell-centred counterpart of the phase flux alphaPhi through the faces there).
 * Pressure (PressureSensor): ``p`` (with hRef at the top of the domain: the
   pressure relative to the atmosphere there) from a ``probes`` function object at
   the sensor point, moved 1e-4 cell sizes into the fluid when it lies on a wall,
@@ -30,7 +34,8 @@ object of ``system/sampling`` run as ``interFoam -postProcess -dict system/sampl
 
 Columns are named as the SPH side names them (`sph.probes.ProbeSampler`): the gauge
 name for a DepthGauge, ``f"{profile.name}:{i}"`` for profile stations, the sensor
-name for a PressureSensor; depth columns first, in probe order, then pressures.
+name for a PressureSensor, the section name for a FlowSection; depth columns first,
+in probe order, then flow rates, then pressures.
 """
 from __future__ import annotations
 
@@ -42,9 +47,9 @@ from pathlib import Path
 import numpy as np
 
 from geometry.model import SceneGeometry
-from geometry.probes import DepthGauge, DepthProfile, PressureSensor
+from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor
 from geometry.series import probe_to_dict, write_series
-from foam_cases.depth import LineCells, depth_series
+from foam_cases.depth import LineCells, line_series
 
 PRESSURE_FO = "sensorPressure"
 LIBS = ["libsampling.so"]
@@ -82,10 +87,12 @@ class ProbePlan:
     depths: tuple[DepthLine, ...]
     sensors: tuple[tuple[str, tuple[float, float, float]], ...]  # name, point (x, y, z)
     y: float
+    flows: tuple[DepthLine, ...] = ()  # FlowSections: integral of alpha U_x over [z0, z1]
 
     @property
     def names(self) -> list[str]:
-        return [d.name for d in self.depths] + [name for name, _ in self.sensors]
+        return ([d.name for d in self.depths] + [f.name for f in self.flows]
+                + [name for name, _ in self.sensors])
 
 
 def _nudge_inside(x: float, z: float, polygon: np.ndarray, eps: float) -> tuple[float, float]:
@@ -119,9 +126,12 @@ def plan_probes(geometry: SceneGeometry, *, cell_size: float, thickness: float) 
     poly = np.asarray(geometry.domain_polygon, float)
     eps = 1e-4 * cell_size
     wanted: list[tuple[str, float, float, float]] = []  # name, x, z_bed, z_top
+    flows: list[tuple[str, float, float, float]] = []  # name, x, z0, z1
     sensors = []
     for probe in geometry.probes:
-        if isinstance(probe, DepthGauge):
+        if isinstance(probe, FlowSection):
+            flows.append((probe.name, probe.x, probe.z0, probe.z1))
+        elif isinstance(probe, DepthGauge):
             wanted.append((probe.name, probe.x, probe.z_bed, probe.z_top))
         elif isinstance(probe, DepthProfile):
             wanted += [(f"{probe.name}:{i}", x, probe.z_bed, probe.z_top)
@@ -133,7 +143,7 @@ def plan_probes(geometry: SceneGeometry, *, cell_size: float, thickness: float) 
     index: dict[float, int] = {}  # line x -> column
     sides: dict[float, tuple[int, ...]] = {}  # probe x -> its columns
     x_lo, x_hi = float(poly[:, 0].min()) + eps, float(poly[:, 0].max()) - eps
-    for name, x, _, _ in wanted:
+    for name, x, _, _ in wanted + flows:
         x = float(x)
         if x in sides:
             continue
@@ -154,8 +164,10 @@ def plan_probes(geometry: SceneGeometry, *, cell_size: float, thickness: float) 
         sides[x] = tuple(picked)
     depths = tuple(DepthLine(name, sides[float(x)], float(zb), float(zt))
                    for name, x, zb, zt in wanted)
+    sections = tuple(DepthLine(name, sides[float(x)], float(z0), float(z1))
+                     for name, x, z0, z1 in flows)
     return ProbePlan(columns=tuple(columns), depths=depths, sensors=tuple(sensors),
-                     y=0.5 * thickness)
+                     y=0.5 * thickness, flows=sections)
 
 
 def line_specs(plan: ProbePlan) -> list[tuple[str, tuple, tuple]]:
@@ -244,17 +256,21 @@ def collect_series(case_dir: str | Path, plan: ProbePlan, n_cells: int,
                    lines: list[LineCells] | None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(t, columns) of every probe, on the union of the sampled times (NaN where a
     quantity has no sample at a time); `lines` from `foam_cases.depth.read_line_cells`."""
-    if plan.depths:
-        td, dv = depth_series(case_dir, n_cells, lines,
-                              [(d.columns, d.z_bed, d.z_top) for d in plan.depths])
+    if plan.depths or plan.flows:
+        td, dv, fv = line_series(case_dir, n_cells, lines,
+                                 [(d.columns, d.z_bed, d.z_top) for d in plan.depths],
+                                 [(f.columns, f.z_bed, f.z_top) for f in plan.flows])
     else:
-        td, dv = np.zeros(0), np.zeros((0, 0))
+        td, dv, fv = np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0))
     tp, pv = read_pressures(case_dir, plan) if plan.sensors else (np.zeros(0), np.zeros((0, 0)))
     t = np.union1d(td, tp)
     cols: dict[str, np.ndarray] = {}
     dd = _on(t, td, dv)
     for i, d in enumerate(plan.depths):
         cols[d.name] = dd[:, i]
+    ff = _on(t, td, fv)
+    for i, f in enumerate(plan.flows):
+        cols[f.name] = ff[:, i]
     pp = _on(t, tp, pv)
     for i, (name, _) in enumerate(plan.sensors):
         cols[name] = pp[:, i]
@@ -264,8 +280,9 @@ def collect_series(case_dir: str | Path, plan: ProbePlan, n_cells: int,
 def write_probe_series(path: str | Path, geometry: SceneGeometry, t: np.ndarray,
                        columns: dict[str, np.ndarray], meta: dict) -> Path:
     """probes.csv in the common format (`geometry.series.write_series`)."""
-    units = {name: ("Pa" if any(isinstance(p, PressureSensor) and p.name == name
-                                for p in geometry.probes) else "m") for name in columns}
+    unit = {PressureSensor: "Pa", FlowSection: "m^2/s"}
+    kinds = {p.name: unit.get(type(p), "m") for p in geometry.probes}
+    units = {name: kinds.get(name, "m") for name in columns}
     header = {"solver": "openfoam", "scene": geometry.scene, **meta,
               "units": units, "probes": [probe_to_dict(p) for p in geometry.probes]}
     return write_series(path, t, columns, header)

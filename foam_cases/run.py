@@ -38,7 +38,8 @@ import numpy as np
 
 from geometry.model import SceneGeometry
 from geometry.series import atomic_write
-from foam_cases.case import CaseSettings, case_files, h_ref_value, p_rgh_field, write_case
+from foam_cases.case import CaseSettings, case_files, h_ref_value, open_boundaries, p_rgh_field, \
+    write_case
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.initial import cell_centres, hydrostatic_p_rgh
@@ -129,14 +130,14 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
         (case / "0" / name).unlink(missing_ok=True)
     values = hydrostatic_p_rgh(geometry, centres, h_ref=h_ref_value(geometry),
                                rho_water=s.rho_water, rho_air=s.rho_air, gravity=s.gravity)
-    f = p_rgh_field(mesh, values)
+    f = p_rgh_field(mesh, values, open_boundaries(geometry, mesh, s))
     write_case(case, [f], {k: v for k, v in (extra or {}).items() if k == f.path})
 
 
 def find_line_cells(case: Path, mesh: FoamMesh, plan: ProbePlan) -> list[LineCells] | None:
-    """The cells every depth line crosses (`foam_cases.depth`): 0/cellIndex sampled
-    by ``postProcess`` on time 0, then removed (before decomposePar)."""
-    if not plan.depths:
+    """The cells every depth / flow line crosses (`foam_cases.depth`): 0/cellIndex
+    sampled by ``postProcess`` on time 0, then removed (before decomposePar)."""
+    if not plan.columns:
         return None
     specs = line_specs(plan)
     write_line_sampling(case, mesh, specs)
