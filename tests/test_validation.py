@@ -1,6 +1,7 @@
-"""Reduced (ci-resolution) SPH validation runs of the dam-break presets and the
-hydrostatic tank, through the same path as `spillbench run`, judged against analytic
-solutions and experiments with the tolerances of issue 2.
+"""Reduced (ci-resolution) validation runs of the dam-break presets and the hydrostatic
+tank, SPH and OpenFOAM, through the same path as `spillbench run`, judged by the same
+metric code against analytic solutions and experiments with the tolerances of issues 2
+and 3.
 
 Each run is minutes at most on 2 cores; they are the scene smoke tests too (the
 summary, the probe series and the VTK series must all be there and readable).
@@ -13,18 +14,17 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.run import run
+from benchmarks.run import run, solver_params
 from benchmarks.scenes import get_scene, resolve
-from benchmarks.scenes.sph_options import SPH_PARAMS
 from geometry.series import read_series
 
 pytestmark = pytest.mark.slow
 
 
-def _run(tmp_path_factory, scene, preset, **kw):
-    spec = resolve(get_scene(scene), solver="sph", solver_params=SPH_PARAMS, preset=preset,
+def _run(tmp_path_factory, scene, preset, solver="sph", **kw):
+    spec = resolve(get_scene(scene), solver=solver, solver_params=solver_params(solver), preset=preset,
                    sets=kw.get("sets", {}), resolution="ci", dp=None, end_time=kw.get("end_time"))
-    out = tmp_path_factory.mktemp(f"{scene}-{preset}")
+    out = tmp_path_factory.mktemp(f"{scene}-{preset}-{solver}")
     record = run(spec, out, progress=False)
     return out, record
 
@@ -56,14 +56,14 @@ def hydrostatic(tmp_path_factory):
     return _run(tmp_path_factory, "hydrostatic", "tank")
 
 
-@pytest.fixture(scope="module")
-def martin_moyce(tmp_path_factory):
-    return _run(tmp_path_factory, "dam-break", "martin-moyce")
+@pytest.fixture(scope="module", params=["sph", "openfoam"])
+def martin_moyce(request, tmp_path_factory):
+    return _run(tmp_path_factory, "dam-break", "martin-moyce", request.param)
 
 
-@pytest.fixture(scope="module")
-def lobovsky(tmp_path_factory):
-    return _run(tmp_path_factory, "dam-break", "lobovsky")
+@pytest.fixture(scope="module", params=["sph", "openfoam"])
+def lobovsky(request, tmp_path_factory):
+    return _run(tmp_path_factory, "dam-break", "lobovsky", request.param)
 
 
 @pytest.fixture(scope="module")
@@ -87,12 +87,13 @@ def test_hydrostatic_pressure_and_rest(hydrostatic):
 def test_martin_moyce_front(martin_moyce):
     out, rec = martin_moyce
     assert rec["stable"], rec["cause"]
-    assert rec["parameters"]["scene_parameters"]["column_height"] / rec["dp"] >= 50
+    assert rec["parameters"]["scene_parameters"]["column_height"] / rec["dp"] >= 50  # cells, for OpenFOAM
     m = _metric(rec, "front_error")
     assert m["value"] <= 0.05, rec["metrics"]  # max |Z/Z_MM - 1| for T <= 2.5, fitted origin
     shift = _metric(rec, "front_time_shift")["value"]
     assert 0.0 <= shift < 0.5  # bounded: the fit cannot hide a wrong front speed
-    _files_ok(out, rec)
+    if rec["solver"] == "sph":
+        _files_ok(out, rec)
 
 
 def test_float32_hydrostatic(tmp_path_factory):
@@ -115,7 +116,9 @@ def test_lobovsky_gauges(lobovsky):
     "known failure (issue 2 stays open): at ci resolution (hr/dp = 6) the SPH bore, fitted "
     "over 0.15-0.4 s, runs at 1.28 m/s, 7.6 % above Stoker's 1.186 m/s; the speed fitted "
     "on shorter windows rises from about 1.18 (0.15-0.25 s) to 1.4 m/s (0.25-0.35 s) as the "
-    "mushroom jet breaks forward (thesis paper B saw the same lead of the SPH front)"))
+    "mushroom jet breaks forward (thesis paper B saw the same lead of the SPH front); at the "
+    "coarse resolution (hr/dp = 9.6) it is 1.35 m/s (+13.9 %): refining moves away from "
+    "Stoker"))
 def test_janosi_bore_speed(janosi):
     out, rec = janosi
     assert rec["stable"], rec["cause"]
