@@ -17,9 +17,10 @@ Kinds (`ParticleKind`, int8):
   of a polyline (a corner), in the parallelogram |(p - v) . n1|, |(p - v) . n2| <=
   n_layers * dp spanned by the two segments' normals (cut to |p - v| <= sqrt(2) n_layers
   dp). For axis-aligned tanks this gives exactly n_layers layers along walls and square,
-  filled corners (a Euclidean distance would miss the outermost corner particle); no cap
-  is added beyond the open end of a polyline, so points that are near atmosphere, inlet
-  or outlet curves only are not walls.
+  filled corners (a Euclidean distance would miss the outermost corner particle); at the
+  open end of a polyline (a wall meeting an inlet, outlet or the atmosphere) the band
+  runs (just under) dp/2 past the end, so the wall reaches its end even off the lattice, and no
+  further: points near atmosphere, inlet or outlet curves only are not walls.
 
 Point-in-polygon uses a half-open crossing-number rule (a point exactly on an edge shared
 by two regions belongs to exactly one of them). Output order: fluid, then fixed wall,
@@ -128,16 +129,24 @@ def _wall_keys(lat: _Lattice, points: np.ndarray, h: float) -> list[np.ndarray]:
     a_pts, seg, lengths = points[:-1][ok], seg[ok], lengths[ok]
     tang = seg / lengths[:, None]
     norm = np.column_stack([-tang[:, 1], tang[:, 0]])
-    for a, t, nrm, length in zip(a_pts, tang, norm, lengths):
+    closed = len(a_pts) > 2 and np.allclose(points[0], points[-1])
+    last = len(a_pts) - 1
+    for k, (a, t, nrm, length) in enumerate(zip(a_pts, tang, norm, lengths)):
+        # an open end (a wall meeting an inlet, an outlet or the atmosphere) gets half a
+        # spacing of band beyond it, so the wall reaches its end within dp/sqrt(2) even
+        # where the end is not on a lattice half-step
+        # (strictly less than dp/2: a lattice point exactly half a step past the end of
+        # an axis-aligned tank wall would add a row above the wall's top)
+        s_lo = -(0.5 * lat.dp - eps) if (k == 0 and not closed) else -eps
+        s_hi = length + (0.5 * lat.dp - eps if (k == last and not closed) else eps)
         b = a + t * length
         lo, hi = np.minimum(a, b) - h, np.maximum(a, b) + h
         ii, kk, x, z = lat.window(lo[0], lo[1], hi[0], hi[1])
         dx, dz = x - a[0], z - a[1]
         s = dx * t[0] + dz * t[1]
         dn = dx * nrm[0] + dz * nrm[1]
-        m = (s >= -eps) & (s <= length + eps) & (np.abs(dn) <= h + eps)
+        m = (s >= s_lo) & (s <= s_hi) & (np.abs(dn) <= h + eps)
         out.append(_pack(ii[m], kk[m]))
-    closed = len(a_pts) > 2 and np.allclose(points[0], points[-1])
     corners = range(len(a_pts)) if closed else range(1, len(a_pts))
     for j in corners:
         v, n1, n2 = a_pts[j], norm[j - 1], norm[j]

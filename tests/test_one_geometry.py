@@ -24,8 +24,8 @@ Checks, per scene:
 * walls, SPH: the first wall layer lies within dp of every wall: from every point of
   every WALL polyline (sampled at dp / 8) and from every OpenFOAM wall-face centre the
   nearest fixed-wall particle is within dp -- tested apart within dp of an OPEN wall end
-  (where a wall meets an inlet, outlet or the atmosphere), where the sampler adds no cap
-  and the jump's walls stop short (strict xfail, reason in `OPEN_END_GAP`); every fluid
+  (where a wall meets an inlet, outlet or the atmosphere), where the sampler runs the
+  band dp/2 past the end; every fluid
   particle is strictly on the fluid side of the walls (signed distance > 0, fluid on the
   polylines' left) and inside the domain polygon (winding number, independent of the
   sampler's crossing rule);
@@ -409,16 +409,7 @@ def test_sph_wall_layer_within_dp_of_the_walls(both):
     assert inner <= 1.0 and faces <= 1.0, (b.name, inner, faces)
 
 
-OPEN_END_GAP = pytest.mark.xfail(strict=True, reason=(
-    "geometry/particles.py:138 keeps wall-band points with s <= segment length only (no "
-    "cap, docstring line 20): where a wall meets an inlet / outlet at a position that is "
-    "not a lattice half-step (the jump's channel end x = 3.2 m = 444.4 dp, the tank's back "
-    "wall above the inlet), the last wall column stops up to dp short of the wall's end"))
-
-
-@pytest.mark.parametrize("both", [pytest.param(n, marks=OPEN_END_GAP)
-                                  if n in ("jump_inflow", "jump_tank") else n
-                                  for n in SCENES], indirect=True)
+@pytest.mark.parametrize("both", SCENES, indirect=True)
 def test_sph_wall_layer_reaches_the_open_ends(both):
     """The same within dp of an open wall end (a wall meeting an inlet, an outlet or the
     atmosphere): the wall particles reach the end of the wall."""
