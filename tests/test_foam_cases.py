@@ -20,7 +20,6 @@ import pytest
 from benchmarks.metrics import front_position
 from benchmarks.references import MARTIN_MOYCE_A, martin_moyce
 from benchmarks.scenes.dam_break import martin_moyce_shift
-from foam_cases import env
 from foam_cases.case import CaseFile, CaseSettings, fv_schemes, fv_solution, write_case
 from foam_cases.foamio import read_foam_file, write_foam_file
 from foam_cases.mesh import MeshStyle, rectangle_pieces, write_extruded_msh
@@ -36,22 +35,11 @@ from geometry.series import profile_from_columns, read_series
 A = MARTIN_MOYCE_A  # 2.25 in column width
 G = 9.81
 RHO_W, RHO_A = 1000.0, 1.0
-PROGRAMS = ("interFoam", "gmshToFoam", "setFields", "postProcess", "decomposePar", "mpirun")
 
 
 def martin_moyce_geometry(**kw):
     return build_dam_break(tank_length=10 * A, tank_height=3 * A, column_width=A,
                            column_height=2 * A, **kw)
-
-
-@pytest.fixture(scope="session")
-def openfoam():
-    """OpenFOAM must be there: a missing install FAILS the test (CI installs it)."""
-    missing = [p for p in PROGRAMS if env.which(p) is None]
-    if missing:
-        pytest.fail(f"OpenFOAM is not installed (missing {', '.join(missing)}): "
-                    f"{env.INSTALL_HINT}", pytrace=False)
-    return True
 
 
 # ------------------------------------------------------------------ no OpenFOAM needed

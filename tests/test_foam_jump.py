@@ -31,7 +31,6 @@ import pytest
 
 from benchmarks.analytic import CHACHEREAU_CHANSON_CASES, belanger_d2, froude
 from benchmarks.metrics import flow_rate_mean
-from foam_cases import env
 from foam_cases.case import CaseSettings, OpenBoundaries, case_files, open_boundaries
 from foam_cases.foamio import read_foam_file
 from foam_cases.probes import plan_probes
@@ -46,7 +45,6 @@ CELL = 0.01  # d1 / 4.4; 320 x 36 = 11,520 cells
 END_TIME = 5.0  # [s] simulated
 OUTPUT = 0.05  # [s] probe interval
 WINDOW = 2.0  # [s] the statistics are taken over the last WINDOW seconds
-PROGRAMS = ("interFoam", "gmshToFoam", "setFields", "postProcess")
 
 
 def case5_geometry(**kw):
@@ -71,16 +69,6 @@ def toe_position(x_stations, depth_profile, threshold: float) -> np.ndarray:
         d0, d1 = d[i, k - 1], d[i, k]
         out[i] = x[k - 1] + (threshold - d0) * (x[k] - x[k - 1]) / (d1 - d0)
     return out
-
-
-@pytest.fixture(scope="session")
-def openfoam():
-    """OpenFOAM must be there: a missing install FAILS the test (CI installs it)."""
-    missing = [p for p in PROGRAMS if env.which(p) is None]
-    if missing:
-        pytest.fail(f"OpenFOAM is not installed (missing {', '.join(missing)}): "
-                    f"{env.INSTALL_HINT}", pytrace=False)
-    return True
 
 
 # ------------------------------------------------------------------ no OpenFOAM needed

@@ -52,7 +52,6 @@ import numpy as np
 import pytest
 from foamlib import DimensionSet, FoamFile
 
-from foam_cases import env
 from foam_cases.case import ALPHA, CaseFile, CaseSettings, control_dict, fv_schemes, \
     fv_solution, set_fields_dict, write_case
 from foam_cases.foamio import read_foam_file
@@ -72,7 +71,6 @@ ON_LINE_TOL = 1e-9  # OpenFOAM wall faces on the polylines, relative to the doma
 # covered / polyline length - 1: a sum over hundreds of faces whose points OpenFOAM writes
 # with 10 digits (one missing face would be ~ 1e-3)
 COVER_TOL = 1e-7
-PROGRAMS = ("gmshToFoam", "setFields", "postProcess")
 
 
 @dataclass(frozen=True)
@@ -98,16 +96,6 @@ SCENES = {
                            0.036 / 5),
     "spillway": SceneSpec(lambda out: build_spillway_chute(out_dir=out), 0.005, 0.5),
 }
-
-
-@pytest.fixture(scope="session")
-def openfoam():
-    """OpenFOAM must be there: a missing install FAILS the test (CI installs it)."""
-    missing = [p for p in PROGRAMS if env.which(p) is None]
-    if missing:
-        pytest.fail(f"OpenFOAM is not installed (missing {', '.join(missing)}): "
-                    f"{env.INSTALL_HINT}", pytrace=False)
-    return True
 
 
 # ------------------------------------------------------------------ the two sides
