@@ -73,19 +73,11 @@ def make_neighbour_functions(grid: Grid):
     """
     dim = grid.dim
     inv_cell = 1.0 / grid.cell
-    ncx = grid.shape[0]
-    if dim == 2:
-        ncz = grid.shape[1]
-        ncy = 1
-    else:
-        ncy, ncz = grid.shape[1], grid.shape[2]
+    ncx, ncz = grid.shape[0], grid.shape[-1]  # z is the last axis in 2D and 3D
+    ncy = grid.shape[1] if dim == 3 else 1
     ncells = grid.ncells
-    x0 = grid.origin[0]
-    if dim == 2:
-        z0 = grid.origin[1]
-        y0 = 0.0
-    else:
-        y0, z0 = grid.origin[1], grid.origin[2]
+    x0, z0 = grid.origin[0], grid.origin[-1]
+    y0 = grid.origin[1] if dim == 3 else 0.0
     period = grid.period_x
     periodic = period > 0.0
 

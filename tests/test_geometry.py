@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from geometry.dam_break import GateSpec, build_dam_break, build_hydrostatic
-from geometry.gmsh_model import gmsh_session
 from geometry.model import BoundaryKind, RegionKind
 from geometry.particles import ParticleKind, points_in_polygon, sample_particles
 from geometry.probes import DepthGauge, DepthProfile, PressureSensor
+from gmsh_helpers import by_name, read_groups
 
 LOBOVSKY = dict(tank_length=1.61, tank_height=0.6, column_width=0.6, column_height=0.3)
 JANOSI = dict(tank_length=2.0, tank_height=0.3, column_width=0.38, column_height=0.15,
@@ -27,21 +27,6 @@ def lobovsky(tmp_path_factory):
 @pytest.fixture(scope="module")
 def janosi(tmp_path_factory):
     return build_dam_break(**JANOSI, out_dir=tmp_path_factory.mktemp("janosi"))
-
-
-def read_groups(path):
-    """{(dim, name)} of the physical groups in a .msh file, read back with gmsh."""
-    import gmsh
-
-    with gmsh_session("read"):
-        gmsh.open(str(path))
-        return {(d, gmsh.model.getPhysicalName(d, t)) for d, t in gmsh.model.getPhysicalGroups()}
-
-
-def by_name(items, name):
-    found = [x for x in items if x.name == name]
-    assert len(found) == 1, name
-    return found[0]
 
 
 def test_dam_break_msh_file_and_groups(lobovsky):

@@ -11,12 +11,12 @@ import pytest
 import geometry.hydraulic_jump as hj
 import geometry.spillway as sw
 from benchmarks.analytic import belanger_d2, wes_ogee_profile, wes_tangent_point
-from geometry.gmsh_model import gmsh_session
 from geometry.hydraulic_jump import build_hydraulic_jump
 from geometry.model import BoundaryKind, RegionKind
 from geometry.particles import ParticleKind, points_in_polygon, sample_particles
 from geometry.probes import DepthGauge, DepthProfile, FlowSection
 from geometry.spillway import build_spillway_chute
+from gmsh_helpers import by_name, read_groups
 
 G = 9.81
 # Chachereau & Chanson (2010, 2011), thesis paper D table 1 (shared reference notes):
@@ -29,20 +29,6 @@ JUMP_GROUPS_TANK = {(2, "tank"), (2, "supercritical"), (2, "tailwater"), (2, "ai
                     (1, "atmosphere")}
 SPILLWAY_GROUPS = {(2, "reservoir"), (2, "tailwater"), (2, "air"), (1, "walls"), (1, "inlet"),
                    (1, "outlet"), (1, "atmosphere")}
-
-
-def read_groups(path):
-    import gmsh
-
-    with gmsh_session("read"):
-        gmsh.open(str(path))
-        return {(d, gmsh.model.getPhysicalName(d, t)) for d, t in gmsh.model.getPhysicalGroups()}
-
-
-def by_name(items, name):
-    found = [x for x in items if x.name == name]
-    assert len(found) == 1, name
-    return found[0]
 
 
 def pieces(g, name):
