@@ -20,29 +20,53 @@ $(VENV)/.installed: pyproject.toml scripts/install_system_deps.sh scripts/instal
 
 # The test command of the README and of .ci/run. pytest's exit code 5 (no test
 # collected) is turned into a failure.
+# Then the ci matrix and its report (issue 5), also when pytest failed; the target fails
+# if either did.
 test: setup
 	$(PY) -m pytest -q -rs --durations=15 tests; rc=$$?; \
-	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing"; exit 1; fi; exit $$rc
+	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing"; rc=1; fi; \
+	$(MAKE) --no-print-directory ci || rc=1; exit $$rc
 
 # Unit tests only (seconds): skips the scene validation runs.
 test-fast: setup
 	$(PY) -m pytest -q -m "not slow" tests; rc=$$?; [ $$rc -eq 5 ] && exit 1; exit $$rc
 
-# The main job: the reduced (ci) dam-break runs and their summary table.
-ci: setup
-	$(SPILLBENCH) matrix ci --out $(RESULTS)/ci
-	$(PY) -m reports $(RESULTS)/ci
+# Matrices through make: benchmarks.matrix_make writes $(RESULTS)/NAME/.make/runs.mk, one
+# file target per run (its summary.json, stale when the resolved run or the sources that
+# compute its numbers changed), then make runs only what is missing or stale: serially
+# by default (honest wall times on 2 cores), two at once with `make -j2 ci`/`make -j2
+# bench` or MATRIX_JOBS=2. A failed run does not stop the others (-k); the table, the
+# report and the exit status (1: a run has no result, 3: a run is unstable) follow.
+MATRIX_JOBS ?= 1
+matrix_jobs = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(MATRIX_JOBS))
+define run_matrix
+	$(PY) -m benchmarks.matrix_make $(1) --out $(RESULTS)/$(1)
+	+$(MAKE) --no-print-directory -k $(matrix_jobs) -f $(RESULTS)/$(1)/.make/runs.mk \
+	  SPILLBENCH=$(abspath $(SPILLBENCH)) PYTHON=$(abspath $(PY)); rc=$$?; \
+	$(PY) -m benchmarks.matrix_make table $(1) --out $(RESULTS)/$(1) >/dev/null || rc=1; \
+	$(PY) -m reports $(RESULTS)/$(1) || rc=1; \
+	$(PY) -m benchmarks.matrix_make status $(1) --out $(RESULTS)/$(1) || rc=$$?; exit $$rc
+endef
 
-# The full matrix (all presets, all resolutions).
+# The main job: the reduced (ci) matrix, its table results/ci/matrix.md and the report
+# results/ci/report.html + report.md.
+ci: setup
+	$(call run_matrix,ci)
+
+# The full matrix (all presets, all resolutions) and its report.
 bench: setup
-	$(SPILLBENCH) matrix full --out $(RESULTS)/full
+	$(call run_matrix,full)
 
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup
 	$(PY) -m benchmarks.perf --out $(RESULTS)/perf
 
+# The report of each matrix folder that exists (results/ci, results/full), from whatever
+# summaries are there; REPORT_DIRS=path/to/results picks others.
+REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/full)
 report: setup
-	$(PY) -m reports $(RESULTS)
+	@[ -n "$(strip $(REPORT_DIRS))" ] || { echo "report: no results in $(RESULTS)/ci or $(RESULTS)/full (run make ci)" >&2; exit 1; }
+	@for d in $(REPORT_DIRS); do $(PY) -m reports $$d || exit $$?; done
 
 clean:
 	rm -rf $(RESULTS) .pytest_cache

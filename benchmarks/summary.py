@@ -4,7 +4,8 @@ Fields (stable; documented in the README): scene, solver, preset, resolution, dp
 parameters (every resolved scene and solver value), n_particles | n_cells, n_steps,
 wall_time_s, cpu_time_s, compile_time_s, peak_memory_mb, particle_steps_per_s, stable,
 cause (when unstable), where, monitors, metrics {name: {value, reference, error, unit,
-tolerance, passed}}, files, versions, machine, started, finished.
+tolerance, passed}}, files, versions, machine (platform, processor, cpu_model,
+cpu_count, threads), started, finished.
 """
 from __future__ import annotations
 
@@ -34,7 +35,19 @@ def versions() -> dict[str, str]:
 
 def machine() -> dict:
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
-            "cpu_count": os.cpu_count(), "threads": _threads()}
+            "cpu_model": cpu_model(), "cpu_count": os.cpu_count(), "threads": _threads()}
+
+
+def cpu_model() -> str:
+    """The CPU's model name (Linux: /proc/cpuinfo), else platform.processor()."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def _threads() -> int:
