@@ -22,6 +22,7 @@ class Viscosity(Enum):
     """Viscous term of the momentum equation (thesis 3.3)."""
 
     ARTIFICIAL = "artificial"  # Monaghan (1992), eqs. 3.24-3.25
+    LAMINAR = "laminar"  # Lo & Shao (2002), eq. 3.27, no turbulence model
     LAMINAR_SPS = "laminar_sps"  # Lo & Shao (2002) + Dalrymple & Rogers (2006), 3.27-3.30
 
 
@@ -44,6 +45,7 @@ class Wall(Enum):
     """Solid wall condition."""
 
     DBC = "dbc"  # dynamic boundary particles, Crespo et al. (2007)
+    ADAMI = "adami"  # generalized wall boundary condition, Adami, Hu & Adams (2012)
 
 
 class ConfigError(ValueError):
@@ -89,6 +91,9 @@ class SolverConfig:
     cfl: float = 0.2  # Ct of eq. 3.42
     wall: Wall = Wall.DBC
     periodic_x: float = 0.0  # period length in x [m]; 0: not periodic
+    body_force_x: float = 0.0  # uniform body force per unit mass along x [m/s^2] (channel flows)
+    no_slip: bool = True  # Adami walls: extrapolated wall velocity for no-slip (False: free slip)
+    open_boundaries: bool = False  # inlet/outlet buffer zones (sph.open_boundaries) are built
     float32: bool = False
 
     def __post_init__(self) -> None:
@@ -114,6 +119,8 @@ class SolverConfig:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 _fail(name, value, "a finite number > 0")
         non_negative = ("alpha", "nu", "delta", "xsph_eps", "gravity", "periodic_x")
+        if not isinstance(self.body_force_x, (int, float)) or not math.isfinite(self.body_force_x):
+            _fail("body_force_x", self.body_force_x, "a finite number")
         for name in non_negative:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
@@ -153,6 +160,11 @@ class SolverConfig:
     @property
     def sps(self) -> bool:
         return self.viscosity is Viscosity.LAMINAR_SPS
+
+    @property
+    def laminar(self) -> bool:
+        """Physical (laminar) viscosity nu is in the momentum equation."""
+        return self.viscosity in (Viscosity.LAMINAR, Viscosity.LAMINAR_SPS)
 
     def to_dict(self) -> dict:
         out = {}

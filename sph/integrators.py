@@ -13,7 +13,9 @@ Verlet (Verlet 1967; DualSPHysics):
   rho^{n+1} = rho^n + dt D^n that decouples the two leapfrog sequences.
 X is the XSPH sum (sph.xsph). Walls (DBC) integrate density only and are not allowed
 below rho0 (as in DualSPHysics: no suction that would glue fluid to walls); moving walls
-follow their body's prescribed velocity `body_vel[b]` (sph.boundaries).
+follow their body's prescribed velocity `body_vel[b]` (sph.boundaries). Inlet and outlet
+buffer particles (sph.open_boundaries) move with their own prescribed velocity,
+r^{n+1} = r^n + dt v, and keep their density (the buffer pass sets it).
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from sph.config import SolverConfig
 
 FLUID = 0
 MOVING = 2
+INLET = 3  # kinds >= INLET are open-boundary buffer particles
 
 
 @lru_cache(maxsize=None)
@@ -59,6 +62,9 @@ def make_symplectic(config: SolverConfig):
                 vel[0, i] = ux + half * ace[0, i]
                 vel[1, i] = uz + half * ace[1, i]
                 rho[i] = r + half * arho[i]
+            elif k >= INLET:
+                pos[0, i] = x + half * ux
+                pos[1, i] = z + half * uz
             else:
                 rho[i] = max(r + half * arho[i], rho_floor)
                 if k == MOVING:
@@ -88,6 +94,10 @@ def make_symplectic(config: SolverConfig):
                 vel[0, i] = ux
                 vel[1, i] = uz
                 rho[i] = rn
+            elif k >= INLET:
+                pos[0, i] = pos0[0, i] + dt * vel0[0, i]
+                pos[1, i] = pos0[1, i] + dt * vel0[1, i]
+                rho[i] = rho0[i]
             else:
                 rho[i] = max(rn, rho_floor)
                 if k == MOVING:
@@ -137,6 +147,10 @@ def make_verlet(config: SolverConfig):
                 vel[0, i] = nx
                 vel[1, i] = nz
                 rho[i] = rnew
+            elif k >= INLET:
+                rho_m1[i] = r
+                pos[0, i] += dt * vel[0, i]
+                pos[1, i] += dt * vel[1, i]
             else:
                 rho[i] = max(rnew, rho_floor)
                 if k == MOVING:

@@ -6,7 +6,12 @@
 * fluid i:  acceleration (pressure + viscosity [+ SPS]), continuity [+ diffusion],
             [grad v for SPS], [XSPH sum], and the viscous time-step bound;
 * wall i (DBC, Crespo et al. 2007): only the continuity sum over fluid neighbours, so
-  the wall particle's density (hence pressure) rises as fluid approaches.
+  the wall particle's density (hence pressure) rises as fluid approaches;
+* wall i (Adami et al. 2012): nothing -- its state comes from sph.walls before the loop.
+
+Open-boundary buffer particles (kinds inlet/outlet) count as fluid neighbours; the
+integrator ignores the sums computed for them. A uniform body force ``body_force_x``
+(channel flows) is added beside gravity.
 
 Terms that are off are compile-time constants False: numba prunes their branches, so a
 scene without SPS or XSPH compiles and runs none of their code (tests check this).
@@ -24,7 +29,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from sph.config import SolverConfig
+from sph.config import SolverConfig, Wall
 from sph.continuity import continuity_pair, make_density_diffusion
 from sph.kernels import make_kernel
 from sph.momentum import make_viscosity, pressure_pair
@@ -47,6 +52,8 @@ def make_interactions(config: SolverConfig, grid: Grid):
     h = config.h
     eta2 = 0.01 * h * h
     g = config.gravity
+    gx = config.body_force_x
+    dbc = config.wall is Wall.DBC
     ncx = grid.shape[0]
     nparts = 2 if grid.period_x > 0.0 else 1
     row_part = make_neighbour_functions(grid)[2]
@@ -71,7 +78,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
             if fluid[i] == 0.0:
                 # DBC wall particle: continuity with fluid neighbours only
                 dr = 0.0
-                for r in range(3):
+                for r in range(3 if dbc else 0):
                     base = c + (r - 1) * ncx
                     for part in range(nparts):
                         lo, hi, sh = row_part(start, base, ix, part)
@@ -151,7 +158,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
                             wx, wz = xsph_pair(mj, w_kernel(r2), dvx, dvz, r2eta, inv, fj)
                             sx += wx
                             sz += wz
-            ace[0, i] = ax
+            ace[0, i] = ax + gx
             ace[1, i] = az - g
             arho[i] = dr
             visc_bound[i] = mu4**0.25

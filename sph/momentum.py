@@ -11,8 +11,13 @@ vr = v_ij . x_ij and the shared reciprocal ``inv = 1 / ((r2 + eta2) (rho_i + rho
   c_ij, rho_ij the pair means; a_i += -m_j Pi_ij grad_i W_ij.
   With the shared reciprocal: Pi_ij = -alpha (c_i + c_j) h min(vr, 0) inv.
 * Laminar viscosity (Lo & Shao 2002; thesis 3.27):
-  a_i += m_j 4 nu0 (x_ij . grad_i W_ij) / ((rho_i + rho_j)(r2 + eta2)) v_ij
-       = m_j 4 nu0 F r2 inv v_ij.
+  a_i += m_j 4 nu0 (x_ij . grad_i W_ij) / ((rho_i + rho_j)(r2 + eta_nu2)) v_ij,
+  with its own regulariser eta_nu2 = 0.001 h^2. The shared 0.01 h^2 (Monaghan's, for
+  the artificial viscosity's approach singularity) biases this Laplacian: on a lattice
+  at h = sqrt(2) dp the operator applied to z^2 gives 0.980 of the exact value with
+  0.01 h^2 and 0.991 with 0.001 h^2 (0.992 without), which shows directly as a 2 %
+  too fast Poiseuille flow (tests/test_sph_channel_flows.py). Particles never come
+  within 0.03 h of each other, so the smaller eta cannot blow up.
 The SPS turbulence stress term (thesis 3.28-3.30) lives in `sph.sps`.
 """
 from __future__ import annotations
@@ -50,11 +55,13 @@ def make_viscosity(config: SolverConfig):
         return artificial
 
     four_nu = 4.0 * config.nu
+    eta2 = 0.01 * h * h  # the shared regulariser inside `inv`
+    eta_nu2 = 0.001 * h * h
 
     @_inline
     def laminar(mj, f, dx, dz, r2, dvx, dvz, vr, c_sum, inv):
-        """Lo & Shao (2002) laminar viscosity, thesis eq. 3.27."""
-        s = mj * four_nu * f * r2 * inv
+        """Lo & Shao (2002) laminar viscosity, thesis eq. 3.27 (eta_nu2, see above)."""
+        s = mj * four_nu * f * r2 * inv * (r2 + eta2) / (r2 + eta_nu2)
         return s * dvx, s * dvz
 
     return laminar

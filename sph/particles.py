@@ -1,7 +1,8 @@
 """Particle kinds and the structure-of-arrays particle state.
 
 `ParticleKind` is the IntEnum written to VTK as point array ``kind``:
-fluid 0, fixed wall 1, moving wall 2, inlet 3, outlet 4.
+fluid 0, fixed wall 1, moving wall 2, inlet 3, outlet 4. The ``fluid`` array (1.0 for
+fluid and buffer particles, 0.0 for walls) is the pair factor of the interaction loop.
 
 Real arrays are float64, or float32 with ``config.float32`` (the compiled step then
 specialises on float32 arrays; time and dt stay float64 scalars).
@@ -39,6 +40,8 @@ class ParticleState:
     def __getitem__(self, name: str) -> np.ndarray:
         if name in self.arrays:
             return self.arrays[name]
+        if name in _EMPTY:
+            return _EMPTY[name]
         return _EMPTY_1D if name in ONE_D else _EMPTY_ROWS
 
     @property
@@ -47,57 +50,93 @@ class ParticleState:
 
 
 def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.ndarray,
-                   body: np.ndarray, rho: np.ndarray) -> ParticleState:
-    """State for particles at `pos` (dim, N) of `kind`, `body`, initial density `rho`."""
+                   body: np.ndarray, rho: np.ndarray, capacity: int | None = None,
+                   vel: np.ndarray | None = None) -> ParticleState:
+    """State for particles at `pos` (dim, N) of `kind`, `body`, initial density `rho`
+    (and velocity `vel`, zero by default), with room for `capacity` >= N particles (open
+    boundaries add particles; `grow_state` enlarges it)."""
     dim, n = pos.shape
+    cap = max(int(capacity or n), n)
     f8 = np.float32 if config.float32 else np.float64  # precision of every real array
+    kind = np.asarray(kind)
+
+    def filled(values, dtype, rows=None):
+        out = np.zeros((cap,) if rows is None else (rows, cap), dtype)
+        out[..., :n] = values
+        return out
+
     a: dict[str, np.ndarray] = {
-        "pos": np.ascontiguousarray(pos, dtype=f8).copy(),
-        "vel": np.zeros((dim, n), f8),
-        "rho": np.ascontiguousarray(rho, dtype=f8).copy(),
+        "pos": filled(pos, f8, dim),
+        "vel": filled(0.0 if vel is None else vel, f8, dim),
+        "rho": filled(rho, f8),
         # consistent start: m_i = rho_i dp^dim (fluid at its hydrostatic density fills its
         # lattice cell), walls m = rho0 dp^dim; a constant mass with a hydrostatic density
         # biases the settled pressure by ~ 2 (rho - rho0)/rho0 (measured: +2.6 % at c0 = 10 sqrt(gH))
-        "mass": np.where(np.asarray(kind) == ParticleKind.FLUID, rho, config.rho0).astype(f8) * config.dp**dim,
-        "kind": np.ascontiguousarray(kind, dtype=np.int8).copy(),
-        "body": np.ascontiguousarray(body, dtype=np.int16).copy(),
-        "fluid": (np.asarray(kind) == ParticleKind.FLUID).astype(f8),
-        "press": np.zeros(n, f8),
-        "p_rho2": np.zeros(n, f8),
-        "cs": np.zeros(n, f8),
-        "inv_rho": np.zeros(n, f8),
-        "ace": np.zeros((dim, n), f8),
-        "arho": np.zeros(n, f8),
-        "visc_bound": np.zeros(n, f8),
-        "cell": np.zeros(n, np.int64),
-        "order": np.zeros(n, np.int64),
+        "mass": filled(np.where(is_fluid_like(kind), rho, config.rho0) * config.dp**dim, f8),
+        "kind": filled(kind, np.int8),
+        "body": filled(body, np.int16),
+        "fluid": filled(is_fluid_like(kind), f8),
+        "press": np.zeros(cap, f8),
+        "p_rho2": np.zeros(cap, f8),
+        "cs": np.zeros(cap, f8),
+        "inv_rho": np.zeros(cap, f8),
+        "ace": np.zeros((dim, cap), f8),
+        "arho": np.zeros(cap, f8),
+        "visc_bound": np.zeros(cap, f8),
+        "cell": np.zeros(cap, np.int64),
+        "order": np.zeros(cap, np.int64),
         "start": np.zeros(grid.ncells + 2, np.int64),
         # reorder scratch (sph.step permute): rows pos | vel | [vel_m1] | [tau];
         # scalars rho | mass | fluid | rho_m1
         "scratch_rows": np.zeros((2 * dim + (0 if config.integrator is Integrator.SYMPLECTIC else dim)
-                                  + (3 if config.sps else 0), n), f8),
-        "scratch_f8": np.zeros((4, n), f8),
-        "scratch_i8": np.zeros(n, np.int8),
-        "scratch_i16": np.zeros(n, np.int16),
+                                  + (3 if config.sps else 0), cap), f8),
+        "scratch_f8": np.zeros((4, cap), f8),
+        "scratch_i8": np.zeros(cap, np.int8),
+        "scratch_i16": np.zeros(cap, np.int16),
     }
     if config.integrator is Integrator.SYMPLECTIC:
-        a["pos0"] = np.zeros((dim, n), f8)
-        a["vel0"] = np.zeros((dim, n), f8)
-        a["rho0"] = np.zeros(n, f8)
+        a["pos0"] = np.zeros((dim, cap), f8)
+        a["vel0"] = np.zeros((dim, cap), f8)
+        a["rho0"] = np.zeros(cap, f8)
     else:
-        a["vel_m1"] = np.zeros((dim, n), f8)
+        a["vel_m1"] = a["vel"].copy()
         a["rho_m1"] = a["rho"].copy()
     if config.sps:
-        a["tau"] = np.zeros((3, n), f8)
-        a["grad_v"] = np.zeros((4, n), f8)
+        a["tau"] = np.zeros((3, cap), f8)
+        a["grad_v"] = np.zeros((4, cap), f8)
     if config.xsph_eps > 0.0:
-        a["xsph"] = np.zeros((dim, n), f8)
+        a["xsph"] = np.zeros((dim, cap), f8)
     if config.shepard_every > 0:
-        a["rho_filtered"] = np.zeros(n, f8)
+        a["rho_filtered"] = np.zeros(cap, f8)
+    if config.open_boundaries:
+        a["ob_count"] = np.zeros(4, np.int64)
+        a["ob_mass"] = np.zeros(2, np.float64)
     return ParticleState(n=n, arrays=a)
 
 
+def is_fluid_like(kind: np.ndarray) -> np.ndarray:
+    """Fluid and open-boundary buffer particles: they carry water mass and act as fluid
+    neighbours (walls do not)."""
+    kind = np.asarray(kind)
+    return (kind == ParticleKind.FLUID) | (kind == ParticleKind.INLET) | (kind == ParticleKind.OUTLET)
+
+
+# Per-particle arrays: their last axis is the particle index (grown by `grow_state`).
+_FIXED_SIZE = frozenset({"start", "inlets", "outlets", "ob_count", "ob_mass"})
+
+
+def grow_state(state: ParticleState, n: int, capacity: int) -> None:
+    """Enlarge every per-particle array to `capacity`, keeping the first n particles."""
+    for name, arr in list(state.arrays.items()):
+        if name in _FIXED_SIZE or arr.shape[-1] >= capacity:
+            continue
+        new = np.zeros(arr.shape[:-1] + (capacity,), arr.dtype)
+        new[..., :n] = arr[..., :n]
+        state.arrays[name] = new
+
+
 # Zero-length placeholders passed for arrays a configuration does not have.
-ONE_D = frozenset({"rho0", "rho_m1", "rho_filtered"})
+ONE_D = frozenset({"rho0", "rho_m1", "rho_filtered", "ob_mass"})
 _EMPTY_1D = np.zeros(0, np.float64)
 _EMPTY_ROWS = np.zeros((4, 0), np.float64)
+_EMPTY = {"inlets": np.zeros((0, 10)), "outlets": np.zeros((0, 10)), "ob_count": np.zeros(0, np.int64)}

@@ -9,6 +9,11 @@
 * ``vtk/particles.pvd``   plus one ``particles_NNNNN.vtp`` per frame;
 * ``vtk/last_good.vtp``   when the run goes unstable: the last state that passed the
                           health checks;
+* ``monitors.csv``        energy, mass balance, bed pressure noise and the health values
+                          at every output (`sph.energy.MonitorLog`);
+* ``checkpoint.npz``      while a run is going, the state at the latest checkpoint
+                          (`sph.checkpoint`; removed when the run ends); ``resume``
+                          continues from it;
 
 and returns `SphResult` (counts, timings, stability) for the caller's summary.
 """
@@ -26,16 +31,19 @@ from pathlib import Path
 import numpy as np
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
-from geometry.particles import sample_particles
+from geometry.particles import ParticleKind, points_in_polygon, sample_particles
 from geometry.series import SeriesWriter, atomic_write, probe_to_dict
+from sph.checkpoint import DEFAULT_INTERVAL_S, Checkpointer, fingerprint, lattice_hash
 from sph.config import SolverConfig
 from sph.diagnostics import HealthCheck
+from sph.energy import EnergyMonitor, MonitorLog
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
-from sph.particles import allocate_state
+from sph.open_boundaries import Inlet, Outlet, buffer_particles, spec_arrays
+from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
-from sph.step import ARRAY_ARGS, DT_COLLAPSE, make_step
+from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, make_step
 
 
 WALL_LAYERS = 3  # DBC layers (Crespo et al. 2007): the wall is at least one support 2h deep
@@ -50,6 +58,15 @@ class RunOptions:
     max_density_deviation: float = 0.1
     progress: bool = True
     label: str = "sph"
+    # open boundaries (config.open_boundaries must be on when any is given)
+    inlets: tuple[Inlet, ...] = ()
+    outlets: tuple[Outlet, ...] = ()
+    # initial velocity (vx, vz) of the fluid in named WATER regions (e.g. a jump's inflow layer)
+    region_velocity: tuple[tuple[str, tuple[float, float]], ...] = ()
+    # checkpoints (sph.checkpoint): every this many wall-clock seconds, at an output; 0: none
+    checkpoint_interval: float = DEFAULT_INTERVAL_S
+    resume: bool = False  # continue from out_dir/checkpoint.npz
+    max_energy_growth: float = 0.1  # stop when KE + PE grew by this times M0 g H (sph.energy)
 
 
 @dataclass
@@ -69,6 +86,7 @@ class SphResult:
     monitors: dict = field(default_factory=dict)
     series_path: Path | None = None
     stages: tuple[str, ...] = ()
+    checkpoint: dict = field(default_factory=dict)
 
     @property
     def particle_steps_per_s(self) -> float:
@@ -139,10 +157,23 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     if config.periodic_x == 0.0:  # a periodic grid spans exactly one period in x
         xmin, xmax = xmin - margin, xmax + margin
     grid = make_grid(2, (xmin, zmin), (xmax, zmax), config.support, config.periodic_x)
-    rho = hydrostatic_initial_density(config, particles.pos, particles.kind)
-    state = allocate_state(config, grid, particles.pos, particles.kind, particles.body, rho)
+    pos, kind, body = particles.pos, particles.kind, particles.body
+    rho = hydrostatic_initial_density(config, pos, kind)
+    vel = _initial_velocity(geometry, options, pos, kind)
+    open_specs = _open_specs(geometry, config, options, particles.origin)
+    if open_specs is not None:
+        bpos, bvel, brho = buffer_particles(config, open_specs[0], particles.origin, config.dp)
+        pos = np.concatenate([pos, bpos], axis=1)
+        vel = np.concatenate([vel, bvel], axis=1)
+        rho = np.concatenate([rho, brho])
+        kind = np.concatenate([kind, np.full(brho.size, ParticleKind.INLET, np.int8)])
+        body = np.concatenate([body, np.full(brho.size, -1, np.int16)])
+    capacity = pos.shape[1] + (max(pos.shape[1] // 4, 1024) if open_specs is not None else 0)
+    state = allocate_state(config, grid, pos, kind, body, rho, capacity=capacity, vel=vel)
+    if open_specs is not None:
+        state.arrays["inlets"], state.arrays["outlets"] = open_specs
     n = state.n
-    n_fluid = int(np.sum(particles.kind == 0))
+    n_fluid = int(np.sum(kind == 0))
     plan = make_step(config, grid)
     bodies = _bodies(geometry)
     args = [state[k] for k in ARRAY_ARGS]
@@ -175,52 +206,127 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     sampler.sample(state, n)  # compiles the probe kernels too: compile_time is all the JIT
     compile_time = time.perf_counter() - tc
 
-    steps = 0
+    steps, k0 = 0, 0
     stable, cause, where = True, "", {}
     monitors = {"max_density_deviation": 0.0, "max_escaped": 0, "max_through_wall": 0,
                 "min_dt": float("inf")}
     last_good = None
+    energy = EnergyMonitor(rho0=config.rho0, gravity=config.gravity, dp=config.dp, support=config.support,
+                           state=state, n=n, limit=options.max_energy_growth,
+                           body_force_x=config.body_force_x,
+                           wall_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.WALL)],
+                           open_boundaries=open_specs is not None)
+    ckpt = Checkpointer(out, options.checkpoint_interval, fingerprint(
+        config, options.output_interval, scene=geometry.scene, n_particles=int(pos.shape[1]),
+        lattice=lattice_hash(pos, kind)))
+    if options.resume:  # the whole state as it was after output k of the checkpointed run
+        head = ckpt.restore(state.arrays, bodies).header
+        args = [state[k] for k in ARRAY_ARGS]
+        t, steps, n, k0 = head["t"], head["steps"], head["n"], head["k"] + 1
+        monitors.update(head["monitors"])
+        frames.frames = [(ft, name) for ft, name in head["frames"]]
+        last_good = {name: state[name][..., :n].copy() for name in ("pos", "vel", "rho", "press", "mass", "kind")}
     progress = _Progress(options.end_time, options.progress, options.label)
     n_out = int(round(options.end_time / options.output_interval))
     series_path = out / "probes.csv"
-    with SeriesWriter(series_path, sampler.names, meta) as writer:
-        for k in range(n_out + 1):
+    with SeriesWriter(series_path, sampler.names, meta) as writer, \
+            MonitorLog(out / "monitors.csv", energy, meta, ckpt.record) as mlog:
+        ckpt.replay("probes", writer)
+        mlog.replay(ckpt.rows.get("monitors", []))
+        for k in range(k0, n_out + 1):
             t_target = min(k * options.output_interval, options.end_time)
-            t, s, n, status, dt = plan.advance(t, t_target, 2**62, dt_floor, steps, n, *args, *bodies)
-            steps += s
-            if s:
-                monitors["min_dt"] = min(monitors["min_dt"], dt)
+            while True:
+                t, s, n, status, dt = plan.advance(t, t_target, 2**62, dt_floor, steps, n, *args, *bodies)
+                steps += s
+                if s:
+                    monitors["min_dt"] = min(monitors["min_dt"], dt)
+                if status != ARRAYS_FULL:
+                    break
+                grow_state(state, n, 2 * state["pos"].shape[1])  # rare: amortised doubling
+                args = [state[k] for k in ARRAY_ARGS]
             if status == DT_COLLAPSE:
                 stable = False
                 cause = (f"time step collapsed below {dt_floor:.3g} s at t = {t:.6g} s "
                          f"(step {steps}): forces or sound speed blew up")
                 break
             n = plan.refresh(n, *args)  # cell list and pressure at the current positions
-            h = health(t, state, n, n_fluid)
+            h = health(t, state, n, n_fluid + _net_open_inflow(state))
             monitors["max_density_deviation"] = max(monitors["max_density_deviation"], h.density_deviation)
             monitors["max_escaped"] = max(monitors["max_escaped"], h.n_escaped)
             monitors["max_through_wall"] = max(monitors["max_through_wall"], h.n_through_wall)
             if not h.ok:
                 stable, cause, where = False, h.cause, h.where
                 break
-            writer.append(t, sampler.sample(state, n))
+            e_cause, e_where = mlog.update(t, state, n, h, dt, monitors)
+            if e_cause:
+                stable, cause, where = False, e_cause, e_where
+                break
+            values = sampler.sample(state, n)
+            writer.append(t, values)
+            ckpt.record("probes", t, [values[c] for c in sampler.names])
             last_good = {name: state[name][..., :n].copy() for name in ("pos", "vel", "rho", "press", "mass", "kind")}
             if k == 0 or k == n_out or (options.frame_every and k % options.frame_every == 0):
                 frames.write(t, state, n)
             progress.update(t, steps)
+            if ckpt.due(k, n_out):
+                ckpt.save(t=t, steps=steps, k=k, n=n, state_arrays=state.arrays, bodies=bodies,
+                          frames=frames.frames, monitors=monitors, wall_time_s=time.perf_counter() - wall0)
         if not stable:
             writer.close()  # keep what was measured up to the last good output
+            mlog.close()
+    ckpt.finish()  # the run ended (stable or not): nothing left to resume
     progress.close()
     if not stable and last_good is not None:
         write_vtp(out / "vtk" / "last_good.vtp", _Frozen(last_good), last_good["rho"].size)
     wall = time.perf_counter() - wall0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    if open_specs is not None:
+        count, mass = state["ob_count"], state["ob_mass"]
+        monitors.update({"inflow_particles": int(count[0]), "outflow_particles": int(count[1]),
+                         "inflow_mass": float(mass[0]), "outflow_mass": float(mass[1])})
     return SphResult(
         n_particles=state.n, n_fluid=n_fluid, n_steps=steps, t_end=t,
         wall_time_s=wall, cpu_time_s=time.process_time() - cpu0, compile_time_s=compile_time,
         peak_memory_mb=peak, state_memory_bytes=state.nbytes, stable=stable, cause=cause,
         where=where, monitors=monitors, series_path=series_path, stages=plan.stages,
+        checkpoint=ckpt.summary(),
     )
+
+
+def _initial_velocity(geometry: SceneGeometry, options: RunOptions, pos, kind) -> np.ndarray:
+    """(2, N) initial velocity: zero, except fluid in the regions options name."""
+    vel = np.zeros(pos.shape)
+    regions = {r.name: r for r in geometry.regions}
+    fluid = kind == ParticleKind.FLUID
+    for name, v in options.region_velocity:
+        if name not in regions:
+            raise ValueError(f"region_velocity={name!r} is not allowed: one of {', '.join(regions)}")
+        poly = np.asarray(regions[name].polygon, float)
+        inside = fluid & points_in_polygon(poly, pos[0], pos[1])
+        vel[0, inside], vel[1, inside] = v
+    return vel
+
+
+def _open_specs(geometry: SceneGeometry, config: SolverConfig, options: RunOptions, origin):
+    """(inlet spec, outlet spec) arrays for the compiled buffer pass, or None."""
+    if not (options.inlets or options.outlets):
+        if config.open_boundaries:
+            raise ValueError("open_boundaries=True is not allowed without an inlet or an outlet")
+        return None
+    if not config.open_boundaries:
+        raise ValueError("inlets/outlets given but open_boundaries=False: switch them on in the config")
+    from matplotlib.path import Path as MplPath
+
+    container = MplPath(np.asarray(geometry.domain_polygon, float))
+    layers = int(math.ceil(config.support / config.dp - 1e-9))
+    return spec_arrays(options.inlets, options.outlets, config.dp, layers,
+                       inside=lambda p: bool(container.contains_point(p)))
+
+
+def _net_open_inflow(state) -> int:
+    """Fluid particles gained through the inlets minus those handed to the outlets."""
+    count = state["ob_count"]
+    return int(count[0] - count[1]) if count.size else 0
 
 
 class _Frozen:

@@ -4,11 +4,13 @@
 njit `advance` that runs steps until a stop time, with no Python in between:
 
     neighbour update   assign cells, counting sort, reorder carried arrays by cell
-    interactions       eos -> gather loop (-> SPS stress)        [predictor stage]
+    [outlet state]     outlet buffer velocity/density from the fluid (open boundaries)
+    interactions       eos [-> Adami wall state -> eos] -> gather loop (-> SPS stress)
     time step          dt = Ct min(dt_f, dt_cv)
     body motion        prescribed gate velocity for this step
     update             symplectic predictor, eos, interactions, corrector  |  Verlet
     filter             Shepard every N steps (only when asked for)
+    [open pass]        inlet/outlet conversions, buffer recycling, removal
 
 Each optional stage is a closure constant: a configuration without SPS, XSPH, Shepard or
 Verlet never references (hence never compiles) their functions. `StepPlan.stages` names
@@ -22,17 +24,20 @@ from functools import lru_cache
 import numba
 
 from sph.boundaries import body_velocities
-from sph.config import Integrator, SolverConfig
+from sph.config import Integrator, SolverConfig, Wall
 from sph.eos import make_eos
 from sph.filters import make_shepard
 from sph.integrators import make_symplectic, make_verlet
 from sph.interactions import make_interactions
 from sph.neighbours import Grid, make_neighbour_functions
+from sph.open_boundaries import make_open_boundaries
 from sph.sps import make_sps_stress
 from sph.timestep import make_time_step
+from sph.walls import make_adami_walls
 
 OK = 0
 DT_COLLAPSE = 1
+ARRAYS_FULL = 2  # open boundaries need room for new particles: grow the arrays and call again
 
 
 @dataclass(frozen=True)
@@ -47,7 +52,7 @@ ARRAY_ARGS = (
     "pos", "vel", "rho", "mass", "kind", "body", "fluid", "press", "p_rho2", "cs",
     "inv_rho", "ace", "arho", "visc_bound", "cell", "order", "start", "scratch_rows",
     "scratch_f8", "scratch_i8", "scratch_i16", "pos0", "vel0", "rho0", "vel_m1", "rho_m1",
-    "tau", "grad_v", "xsph", "rho_filtered",
+    "tau", "grad_v", "xsph", "rho_filtered", "inlets", "outlets", "ob_count", "ob_mass",
 )
 
 
@@ -80,6 +85,14 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     shepard = make_shepard(config, grid) if shepard_on else None
     if shepard_on:
         stages.append("shepard")
+    adami_on = config.wall is Wall.ADAMI
+    adami = make_adami_walls(config, grid) if adami_on else None
+    if adami_on:
+        stages.append("adami_walls")
+    open_on = config.open_boundaries
+    outlet_state, open_pass = make_open_boundaries(config, grid) if open_on else (None, None)
+    if open_on:
+        stages.append("open_boundaries")
 
     dim = config.dim
     off_m1 = 2 * dim  # scratch_rows layout: pos | vel | [vel_m1] | [tau]
@@ -137,8 +150,11 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
 
     @numba.njit
     def forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
-               ace, arho, visc_bound, tau, grad_v, xsph):
+               ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now):
         eos(n, rho, press, p_rho2, cs, inv_rho)
+        if adami_on:
+            adami(n, pos, vel, rho, press, fluid, kind, body, body_vel_now, cell, start)
+            eos(n, rho, press, p_rho2, cs, inv_rho)
         interactions(n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
                      ace, arho, visc_bound, tau, grad_v, xsph)
         if sps_on:
@@ -149,7 +165,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered,
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass,
                 body_velocity, body_travel, body_moved, body_vel_now):
         steps = 0
         status = OK
@@ -157,8 +173,10 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
         while t < t_stop and steps < max_steps:
             n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                         scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
+            if open_on:
+                outlet_state(n, pos, vel, rho, kind, cell, start, outlets)
             forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
-                   ace, arho, visc_bound, tau, grad_v, xsph)
+                   ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now)
             dt_cfl = time_step(n, ace, cs, visc_bound, fluid)
             if not dt_cfl >= dt_floor:  # also catches NaN
                 status = DT_COLLAPSE
@@ -172,7 +190,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 predictor(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
                           pos0, vel0, rho0)
                 forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell,
-                       start, ace, arho, visc_bound, tau, grad_v, xsph)
+                       start, ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now)
                 corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
                           pos0, vel0, rho0)
             else:
@@ -186,16 +204,22 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 if (step0 + steps) % shepard_every == 0:
                     eos(n, rho, press, p_rho2, cs, inv_rho)
                     shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, rho_filtered)
+            if open_on:
+                n, full = open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1,
+                                    tau, inlets, outlets, ob_count, ob_mass)
+                if full:
+                    status = ARRAYS_FULL
+                    break
         return t, steps, n, status, dt_min
 
     @numba.njit
     def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered):
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass):
         n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                     scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
-        eos(n, rho, press, p_rho2, cs, inv_rho)
+        eos(n, rho, press, p_rho2, cs, inv_rho)  # walls keep the state of the last step's forces
         return n
 
     return StepPlan(advance=advance, refresh=refresh, stages=tuple(stages))

@@ -3,7 +3,9 @@
     dt = Ct min(dt_f, dt_cv),   dt_f = min_i sqrt(h / |f_i|),
     dt_cv = min_i h / (c_s + max_j |h v_ij . r_ij / (r_ij^2 + eta^2)|),
 
-evaluated with the global maxima (c_s = max_i c_i, the viscous bound's maximum over i),
+and, with a physical viscosity nu, the viscous diffusion limit
+dt <= 0.125 h^2 / nu (Morris, Fox & Zhu 1997, eq. 19; inactive for water at laboratory
+scale, decisive for the low-Reynolds channel flows), evaluated with the global maxima (c_s = max_i c_i, the viscous bound's maximum over i),
 which can only shorten the step. The per-particle viscous bound comes from the
 interaction loop (an L4 norm that is >= the max over j).
 """
@@ -20,6 +22,7 @@ from sph.config import SolverConfig
 def make_time_step(config: SolverConfig):
     h = config.h
     ct = config.cfl
+    dt_nu = 0.125 * h * h / config.nu if (config.laminar and config.nu > 0.0) else 1.0e300
 
     @numba.njit(parallel=True, fastmath=True)
     def time_step(n, ace, cs, visc_bound, fluid):
@@ -34,7 +37,7 @@ def make_time_step(config: SolverConfig):
         dt_cv = h / (cmax + bmax)
         if a2max > 0.0:
             dt_f = (h / a2max**0.5) ** 0.5
-            return ct * min(dt_f, dt_cv)
-        return ct * dt_cv
+            return min(ct * min(dt_f, dt_cv), dt_nu)
+        return min(ct * dt_cv, dt_nu)
 
     return time_step

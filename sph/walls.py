@@ -1,0 +1,109 @@
+"""Generalized wall boundary condition (Adami, Hu & Adams 2012, J. Comput. Phys. 231).
+
+Wall particles take, before every force evaluation, the state the fluid next to them
+implies instead of integrating their own continuity equation (DBC). For wall particle w
+with fluid neighbours f (kernel W_wf, r_wf = x_w - x_f):
+
+    p_w   = ( sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf ) / sum_f W_wf   (eq. 27)
+    rho_w = rho0 (p_w / B + 1)^(1/gamma)                                     (Tait, inverted)
+    v~_w  = sum_f v_f W_wf / sum_f W_wf,      v_w = 2 v_body - v~_w          (eqs. 22-23)
+
+g = (body_force_x, -g). The extrapolated velocity v_w (no-slip) replaces the wall's own
+velocity in the pair terms (viscosity and continuity) so that the velocity interpolated
+at the wall surface is the body's; free slip keeps the body velocity. The pressure is
+clamped at p_w >= 0 (as DBC walls are kept at rho >= rho0: no suction that glues fluid
+to walls). The wall's acceleration a_w is zero for fixed walls and for bodies moving at
+a constant prescribed velocity (the Janosi gate), so it is left out.
+
+Why it matters here: a DBC wall repels fluid from about 1.5 dp away, so a gate opening
+of a few dp loses a large part of its section (the thesis's gate flow came out 30-50 %
+low). With this condition the fluid sits dp/2 from the wall particles, the same gap as
+fluid-fluid spacing, so the full opening passes flow.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from sph.config import SolverConfig
+from sph.kernels import make_kernel
+from sph.neighbours import Grid, make_neighbour_functions
+
+MOVING = 2
+
+
+@lru_cache(maxsize=None)
+def make_adami_walls(config: SolverConfig, grid: Grid):
+    """njit adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start).
+
+    Sets rho (and vel with no-slip) of every wall particle (fluid == 0) from its fluid
+    neighbours; the equation of state then gives its pressure as for any particle.
+    """
+    w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
+    ncx = grid.shape[0]
+    nparts = 2 if grid.period_x > 0.0 else 1
+    row_part = make_neighbour_functions(grid)[2]
+    rho0 = config.rho0
+    inv_b = 1.0 / config.tait_b
+    inv_gamma = 1.0 / config.gamma
+    gx = config.body_force_x
+    gz = -config.gravity
+    no_slip = config.no_slip
+
+    @numba.njit(parallel=True, fastmath=True, boundscheck=False)
+    def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start):
+        x = pos[0]
+        z = pos[1]
+        for i in numba.prange(n):
+            if fluid[i] != 0.0:
+                continue
+            c = cell[i]
+            ix = c % ncx
+            xi = x[i]
+            zi = z[i]
+            wsum = 0.0
+            psum = 0.0
+            rx = 0.0
+            rz = 0.0
+            ux = 0.0
+            uz = 0.0
+            for r in range(3):
+                base = c + (r - 1) * ncx
+                for part in range(nparts):
+                    lo, hi, sh = row_part(start, base, ix, part)
+                    for jj in range(lo, hi):
+                        j = np.uint64(jj)
+                        dx = xi - (x[j] + sh)
+                        dz = zi - z[j]
+                        w = w_kernel(dx * dx + dz * dz) * fluid[j]
+                        wsum += w
+                        psum += press[j] * w
+                        rw = rho[j] * w
+                        rx += rw * dx
+                        rz += rw * dz
+                        ux += vel[0, j] * w
+                        uz += vel[1, j] * w
+            bx = 0.0
+            bz = 0.0
+            if kind[i] == MOVING:
+                b = body[i]
+                bx = body_vel[b, 0]
+                bz = body_vel[b, 1]
+            if wsum > 0.0:
+                p = (psum + gx * rx + gz * rz) / wsum
+                p = max(p, 0.0)
+                rho[i] = rho0 * (p * inv_b + 1.0) ** inv_gamma
+                if no_slip:
+                    vel[0, i] = 2.0 * bx - ux / wsum
+                    vel[1, i] = 2.0 * bz - uz / wsum
+                else:
+                    vel[0, i] = bx
+                    vel[1, i] = bz
+            else:
+                rho[i] = rho0
+                vel[0, i] = bx
+                vel[1, i] = bz
+
+    return adami
