@@ -101,9 +101,9 @@ def generate(matrix: Matrix, out: Path, *, spillbench: str | None = None,
              python: str | None = None, root: Path = ROOT) -> Path:
     """Write ``out/.make/`` (spec and source stamps, matrix.json, runs.mk); return runs.mk."""
     out = Path(out).resolve()
+    _check_path(out)
     mk = out / MAKE_DIR
     mk.mkdir(parents=True, exist_ok=True)
-    _check_path(out)
     exe_dir = Path(sys.executable).parent
     spillbench = spillbench or str(exe_dir / "spillbench")
     python = python or sys.executable

@@ -10,6 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
 from benchmarks.scenes.base import RESOLUTIONS  # noqa: E402
 from reports.collect import SOLVER_LABEL, Case  # noqa: E402
@@ -67,8 +68,7 @@ def cost_plot(case: Case, files_dir: Path):
             tol = next((p[5] for ps in pts.values() for p in ps if p[5] is not None), None)
             if tol:
                 ax.axhline(tol, color="k", linestyle=":", lw=0.8, label="tolerance")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
+            _log_axes(ax)
             ax.set_xlabel(xlabel)
             unit = next((p[6] for ps in pts.values() for p in ps), "")
             ax.set_ylabel(f"|{metric}| [{unit}]")
@@ -82,6 +82,20 @@ def cost_plot(case: Case, files_dir: Path):
     fig.savefig(files_dir / name, dpi=DPI, bbox_inches="tight")
     plt.close(fig)
     return name
+
+
+def _log_axes(ax) -> None:
+    """Log axes spanning at least a factor 4 around the data, ticks at 1, 2, 5 x 10^k
+    labelled with plain numbers (matplotlib's default labels pile up on short ranges)."""
+    for axis, get, put in ((ax.xaxis, ax.get_xlim, ax.set_xlim), (ax.yaxis, ax.get_ylim, ax.set_ylim)):
+        (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+        lo, hi = get()
+        mid = (lo * hi) ** 0.5
+        if hi / lo < 4:
+            put(mid / 2, mid * 2)
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+        axis.set_minor_formatter(NullFormatter())
 
 
 def cost_table(case: Case) -> Table:

@@ -1,5 +1,7 @@
-"""`Document` -> one self-contained HTML page (inline CSS, no scripts, images by
-relative path), readable offline and in headless Chromium."""
+"""`Document` -> one self-contained HTML page (inline CSS, images by relative path),
+readable offline and in headless Chromium. Its one script runs after the page has
+loaded: it marks an image that did not load with a visible note and writes
+``data-images="loaded/total"`` on the body (the headless-Chromium test reads it)."""
 from __future__ import annotations
 
 from html import escape
@@ -26,6 +28,22 @@ figcaption { font-size: 0.9em; color: #444; }
 caption { caption-side: bottom; font-size: 0.85em; color: #555; text-align: left; }
 nav ul { columns: 2; }
 """
+
+CHECK_IMAGES = """<script>
+window.addEventListener("load", function () {
+  var imgs = document.images, bad = 0;
+  for (var i = 0; i < imgs.length; i++) {
+    if (!(imgs[i].complete && imgs[i].naturalWidth > 0)) {
+      bad++;
+      var p = document.createElement("p");
+      p.className = "error";
+      p.textContent = "image did not load: " + imgs[i].getAttribute("src");
+      imgs[i].parentNode.insertBefore(p, imgs[i]);
+    }
+  }
+  document.body.setAttribute("data-images", (imgs.length - bad) + "/" + imgs.length);
+});
+</script>"""
 
 
 def _cell(c, tag: str = "td") -> str:
@@ -67,4 +85,5 @@ def render(doc: Document) -> str:
     body = "\n".join(section(s) for s in doc.sections)
     return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
             f"<title>{escape(doc.title)}</title>\n<style>{CSS}</style>\n</head>\n<body>\n"
-            f"<h1>{escape(doc.title)}</h1>\n{intro}\n<nav><ul>{nav}</ul></nav>\n{body}\n</body>\n</html>\n")
+            f"<h1>{escape(doc.title)}</h1>\n{intro}\n<nav><ul>{nav}</ul></nav>\n{body}\n{CHECK_IMAGES}\n"
+            f"</body>\n</html>\n")

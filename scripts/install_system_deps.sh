@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # System libraries that the gmsh and vtk wheels load (libGLU, X11 client libraries),
-# and python3-venv where python3 cannot make a virtual environment.
+# EGL with Mesa's software renderer for the report's off-screen pyvista renders, make
+# (the matrices are makefiles), Debian's chromium (the report test opens the page
+# headless), and python3-venv where python3 cannot make a virtual environment.
 # Installed with apt when missing; a clear message when we are not root.
 set -euo pipefail
 need=()
-for pkg in libglu1-mesa libxcursor1 libxft2 libxinerama1 libxrender1 libgl1; do
+for pkg in libglu1-mesa libxcursor1 libxft2 libxinerama1 libxrender1 libgl1 \
+           libegl1 libegl-mesa0 libgl1-mesa-dri make chromium; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 # Debian's python3 needs python3-venv for `python3 -m venv` (ensurepip)

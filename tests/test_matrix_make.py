@@ -1,0 +1,107 @@
+"""Matrices as data and as makefiles (no simulation here: seconds).
+
+The run-nothing-when-nothing-changed check with real runs is in test_report.py.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import time
+
+import pytest
+
+from benchmarks.matrix import load, write_table
+from benchmarks.matrix_make import generate, source_stamp, status, write_if_changed
+from benchmarks.scenes import SCENES, SceneError
+
+MAKE = shutil.which("make")
+
+
+def _make(*args, cwd=None):
+    if MAKE is None:
+        pytest.fail("GNU make is not installed (apt-get install -y make)", pytrace=False)
+    return subprocess.run([MAKE, *args], capture_output=True, text=True, cwd=cwd, timeout=120)
+
+
+def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
+    m = load("ci")
+    ids = [r.id for r in m.runs]
+    assert ids == ["hydrostatic-tank-sph-ci", "dam-break-martin-moyce-sph-ci", "dam-break-lobovsky-sph-ci",
+                   "dam-break-janosi-sph-ci", "hydrostatic-tank-openfoam-ci",
+                   "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci"]
+    planned = {(p.scene, p.preset, p.solver) for p in m.planned}
+    assert ("dam-break", "janosi", "openfoam") in planned
+    assert {("hydraulic-jump", None, "sph"), ("spillway-chute", None, "openfoam")} <= planned
+
+
+def test_full_matrix_covers_every_preset_resolution_and_solver():
+    m = load("full")
+    got = {(r.scene, r.preset, r.solver, r.resolution) for r in m.runs}
+    for scene in ("dam-break", "hydrostatic"):
+        for preset in SCENES[scene].presets:
+            for solver in ("sph", "openfoam"):
+                for res in ("coarse", "medium", "fine"):
+                    if (preset, solver) == ("janosi", "openfoam"):
+                        assert (scene, preset, solver, res) not in got
+                    else:
+                        assert (scene, preset, solver, res) in got
+    assert ("dam-break", "janosi", "openfoam") in {(p.scene, p.preset, p.solver) for p in m.planned}
+    assert len({r.id for r in m.runs}) == len(m.runs)
+
+
+def test_bad_matrix_entries_name_the_field(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[run]]\nscene = "hydrostatic"\nsolver = "sph"\nresolution = "ci"\n'
+                   '[[planned]]\nscene = "hydraulic-jump"\n')
+    with pytest.raises(SceneError, match="planned"):
+        load(str(bad))
+    bad.write_text('[[run]]\nscene = "hydrostatic"\nsolver = "sph"\nresolution = "ci"\nend_time = "x"\n')
+    with pytest.raises(SceneError, match="end_time"):
+        load(str(bad))
+
+
+def test_generated_makefile_lists_every_run_and_reruns_nothing_when_regenerated(tmp_path):
+    m = load("ci")
+    mk = generate(m, tmp_path / "ci")
+    text = mk.read_text()
+    for r in m.runs:
+        assert f"{tmp_path / 'ci' / r.id / 'summary.json'}:" in text
+    dry = _make("-n", "-f", str(mk))
+    assert dry.returncode == 0, dry.stderr
+    assert dry.stdout.count(" run ") >= len(m.runs)  # every run would start: nothing exists
+    # a stamp's mtime only moves when its content changes
+    stamps = sorted((tmp_path / "ci" / ".make").iterdir())
+    before = {p.name: p.stat().st_mtime_ns for p in stamps}
+    time.sleep(0.02)
+    generate(m, tmp_path / "ci")
+    assert {p.name: p.stat().st_mtime_ns for p in stamps} == before
+    listing = json.loads((tmp_path / "ci" / ".make" / "matrix.json").read_text())
+    assert [r["id"] for r in listing["runs"]] == [r.id for r in m.runs]
+    code, line = status(m, tmp_path / "ci")
+    assert code == 1 and "NO RESULT" in line
+    table = write_table(tmp_path / "ci", m).read_text()
+    assert table.count("missing (not run)") == len(m.runs)
+    assert "missing: the OpenFOAM case has no moving gate yet" in table
+
+
+def test_source_stamp_follows_content_not_mtime(tmp_path):
+    for rel in ("sph/a.py", "geometry/g.py", "benchmarks/run.py", "pyproject.toml", "tests/t.py"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text("x = 1\n")
+    first = source_stamp("sph", tmp_path)
+    assert "sph/a.py" in first and "geometry/g.py" in first and "tests/t.py" not in first
+    os.utime(tmp_path / "sph" / "a.py", (1, 1))
+    assert source_stamp("sph", tmp_path) == first
+    (tmp_path / "tests" / "t.py").write_text("x = 2\n")  # not an input of any run
+    assert source_stamp("sph", tmp_path) == first
+    (tmp_path / "sph" / "a.py").write_text("x = 2\n")
+    assert source_stamp("sph", tmp_path) != first
+    stamp = tmp_path / "stamp"
+    assert write_if_changed(stamp, "a") and not write_if_changed(stamp, "a") and write_if_changed(stamp, "b")
+
+
+def test_out_path_make_cannot_handle_is_refused(tmp_path):
+    with pytest.raises(SceneError, match="no spaces"):
+        generate(load("ci"), tmp_path / "with space")
