@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci bench bench-sph-perf report clean
+.PHONY: setup system-deps test test-fast ci bench bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -60,6 +60,14 @@ bench: setup
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup
 	$(PY) -m benchmarks.perf --out $(RESULTS)/perf
+
+# The stability suite (benchmarks/matrices/stability.toml): stiff and extreme settings.
+# An unstable run is an expected outcome here (exit 3 of the matrix); its table
+# results/stability/stability.md says how every case ended and what it cost.
+stability: setup
+	$(SPILLBENCH) matrix stability --out $(RESULTS)/stability; rc=$$?; \
+	if [ $$rc -ne 0 ] && [ $$rc -ne 3 ]; then exit $$rc; fi
+	$(PY) -m benchmarks.stability $(RESULTS)/stability
 
 # The report of each matrix folder that exists (results/ci, results/full), from whatever
 # summaries are there; REPORT_DIRS=path/to/results picks others.

@@ -2,6 +2,7 @@
 
     spillbench run SCENE --solver sph --resolution ci [--preset P] [--dp DP]
                    [--set KEY=VALUE ...] [--end-time T] --out DIR
+                   [--checkpoint-interval SECONDS] [--resume]
     spillbench scenes [--json]
     spillbench matrix NAME --out DIR [--only-missing]
 
@@ -17,6 +18,7 @@ import sys
 from pathlib import Path
 
 from benchmarks.scenes import RESOLUTIONS, SCENES, SceneError, get_scene, parse_sets, resolve
+from sph.checkpoint import CheckpointError
 
 EXIT_BAD_INPUT = 2
 EXIT_UNSTABLE = 3
@@ -41,6 +43,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--end-time", default=None)
     r.add_argument("--out", required=True)
     r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.add_argument("--resume", action="store_true", help="SPH: continue from the checkpoint in --out")
+    r.add_argument("--checkpoint-interval", default=None, metavar="SECONDS",
+                   help="SPH: wall-clock seconds between checkpoints (default 60; 0: none)")
     s = sub.add_parser("scenes", help="list scenes, parameters, units, defaults, ranges")
     s.add_argument("--json", action="store_true")
     m = sub.add_parser("matrix", help="run a benchmark matrix (benchmarks/matrices/NAME.toml)")
@@ -61,18 +66,21 @@ def _number(field: str, raw):
 
 
 def _cmd_run(a) -> int:
+    from benchmarks.preflight import preflight  # noqa: PLC0415
     from benchmarks.run import check_writable, run, solver_params  # noqa: PLC0415
 
     scene = get_scene(a.scene)
     spec = resolve(scene, solver=a.solver, solver_params=solver_params(a.solver), preset=a.preset,
                    sets=parse_sets(a.sets), resolution=a.resolution, dp=_number("--dp", a.dp),
                    end_time=_number("--end-time", a.end_time))
+    config = None
     if spec.solver == "sph":  # all SPH values checked before numba is touched
         from benchmarks.scenes.sph_options import sph_config  # noqa: PLC0415
 
-        sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
+        config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
     out = check_writable(Path(a.out))
-    record = run(spec, out, progress=not a.quiet)
+    interval = preflight(spec, config, out, resume=a.resume, interval=a.checkpoint_interval)
+    record = run(spec, out, progress=not a.quiet, resume=a.resume, checkpoint_interval=interval)
     _print_result(record, out)
     return 0 if record["stable"] else EXIT_UNSTABLE
 
@@ -125,6 +133,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return {"run": _cmd_run, "scenes": _cmd_scenes, "matrix": _cmd_matrix}[a.command](a)
     except SceneError as err:
+        print(f"spillbench: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except CheckpointError as err:  # found only once the particles exist (preflight checks the rest)
         print(f"spillbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except NotImplementedError as err:  # a scene feature a solver does not have yet

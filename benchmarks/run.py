@@ -34,15 +34,20 @@ def check_writable(out_dir: Path) -> Path:
     return out
 
 
-def run(spec: RunSpec, out_dir: Path, *, progress: bool = True) -> dict:
-    """Run ``spec`` into ``out_dir`` and return the summary record (also written)."""
+def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = False,
+        checkpoint_interval: float | None = None) -> dict:
+    """Run ``spec`` into ``out_dir`` and return the summary record (also written).
+
+    SPH only: `resume` continues from ``out_dir/checkpoint.npz``; `checkpoint_interval`
+    is the wall-clock time between checkpoints [s] (None: `sph.run.RunOptions`' default,
+    0: none)."""
     out = check_writable(out_dir).resolve()
     started = now()
     scene = spec.scene
     if spec.solver == "sph":
         config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
         geometry = scene.build_geometry(spec.params, out / "geometry")
-        record = _run_sph(spec, geometry, config, out, progress)
+        record = _run_sph(spec, geometry, config, out, progress, resume, checkpoint_interval)
     else:
         geometry = scene.build_geometry(spec.params, out / "geometry")
         record = _run_openfoam(spec, geometry, out, progress)
@@ -67,11 +72,14 @@ def _base_record(spec: RunSpec) -> dict:
             "resolution": rec["resolution"], "dp": rec["dp"], "parameters": rec}
 
 
-def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool) -> dict:
+def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume: bool = False,
+             checkpoint_interval: float | None = None) -> dict:
     from sph.run import RunOptions, simulate  # noqa: PLC0415 (numba import is slow)
 
     options = RunOptions(end_time=spec.end_time, out_dir=out, output_interval=spec.output_interval,
-                         frame_every=10, progress=progress, label=f"{spec.scene.name}/{spec.preset}")
+                         frame_every=10, progress=progress, label=f"{spec.scene.name}/{spec.preset}",
+                         resume=resume, **({} if checkpoint_interval is None
+                                           else {"checkpoint_interval": checkpoint_interval}))
     res = simulate(geometry, config, options)
     rec = _base_record(spec)
     rec.update({
@@ -82,9 +90,12 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool) -> dict
         "state_memory_bytes": res.state_memory_bytes,
         "particle_steps_per_s": res.particle_steps_per_s, "stable": res.stable,
         "cause": res.cause or None, "where": res.where, "monitors": res.monitors,
+        "checkpoint": res.checkpoint,
         "files": {"probes": "probes.csv", "frames": "vtk/particles.pvd", "config": "config.json",
+                  "monitors": "monitors.csv",
                   "geometry": f"geometry/{geometry.scene}.msh",
-                  **({"last_good": "vtk/last_good.vtp"} if not res.stable else {})},
+                  **({"last_good": "vtk/last_good.vtp"}
+                     if not res.stable and (out / "vtk" / "last_good.vtp").exists() else {})},
     })
     return rec
 
@@ -93,7 +104,7 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
     from foam_cases import run_case  # noqa: PLC0415
 
     o = spec.solver_options
-    res = run_case(geometry, cell_size=spec.dp, end_time=spec.end_time,
+    res = run_case(geometry, cell_size=spec.dp * o.get("cell_factor", 1.0), end_time=spec.end_time,
                    output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],
                    max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress)
     rec = _base_record(spec)
@@ -103,7 +114,7 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
         "wall_time_s": d["wall_time_s"] + d["setup_time_s"], "solver_wall_time_s": d["wall_time_s"],
         "setup_time_s": d["setup_time_s"], "cpu_time_s": d["cpu_time_s"],
         "peak_memory_mb": _children_peak_mb(), "stable": d["stable"], "cause": d["cause"] or None,
-        "monitors": {"max_courant": d["max_courant"]},
+        "monitors": {"max_courant": d["max_courant"], **(d.get("monitors") or {})},
         "mesh": {"cell_size": d["cell_size"], "n_cells": d["n_cells"], "patch_faces": d["patch_faces"]},
         "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"]},
         "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],

@@ -71,3 +71,16 @@ def openfoam_version(env: dict[str, str] | None = None) -> str:
     except OSError:
         pass
     return ""
+
+
+def programs_needed(n_procs: int = 1) -> list[str]:
+    """The OpenFOAM programs `foam_cases.run_case` starts (mpirun and decomposePar only
+    for a parallel run)."""
+    progs = ["gmshToFoam", "setFields", "postProcess", "interFoam"]
+    return progs + (["decomposePar", "mpirun"] if n_procs > 1 else [])
+
+
+def missing_programs(n_procs: int = 1, env: dict[str, str] | None = None) -> list[str]:
+    """Those of `programs_needed` that are not on the PATH of `env` (default `foam_env()`)."""
+    env = foam_env() if env is None else env
+    return [p for p in programs_needed(n_procs) if which(p, env) is None]

@@ -5,10 +5,14 @@
 
 * the simulated time (``Time = ...``), the number of time steps after "Starting time
   loop", the last ``deltaT`` and the largest ``Courant Number ... max``;
+* the continuity error of every step (``time step continuity errors : sum local = ...,
+  global = ..., cumulative = ...``: the largest |sum local| and the last |cumulative|)
+  and the bounds of alpha.water (``Min(alpha.water) = ... Max(alpha.water) = ...``:
+  the lowest minimum and the highest maximum over the run) -- `monitors()`;
 * a fatal condition, recorded once as `abort` (a one-line cause), which the runner
   uses to stop the process: a Courant number above `co_limit`, a time step below
   `dt_min` (the adaptive step collapsing because velocities blew up), NaN in a
-  solver residual;
+  solver residual, alpha.water leaving [0, 1] by more than `alpha_limit` (or NaN);
 * what OpenFOAM said when it died: ``FOAM FATAL ERROR`` / ``FOAM FATAL IO ERROR``
   with the message's first line, a floating point exception (``sigFpe``), a
   segmentation fault (``sigSegv``), Open MPI reporting a rank killed by a signal.
@@ -28,6 +32,9 @@ _DT = re.compile(r"^deltaT = " + _NUM)
 _EXEC = re.compile(r"^ExecutionTime = " + _NUM + r" s\s+ClockTime = " + _NUM + r" s")
 _RESIDUAL_NAN = re.compile(r"Solving for .*(Initial residual|Final residual) = -?nan", re.I)
 _SIGNAL = re.compile(r"exited on signal (\d+) \(([^)]*)\)")
+_CONT = re.compile(r"^time step continuity errors : sum local = " + _NUM + r", global = " + _NUM
+                   + r", cumulative = " + _NUM)
+_ALPHA = re.compile(r"Min\(alpha\.\w+\) = " + _NUM + r"\s+Max\(alpha\.\w+\) = " + _NUM)
 
 
 def _float(text: str) -> float:
@@ -43,10 +50,15 @@ class LogMonitor:
 
     co_limit: float = math.inf
     dt_min: float = 0.0
+    alpha_limit: float = 0.1  # abort when alpha < -limit or > 1 + limit
     time: float = math.nan  # last "Time = " (the time being / last computed)
     steps: int = 0
     delta_t: float = math.nan
     max_courant: float = 0.0
+    max_continuity_error: float = 0.0  # largest |sum local| of a time step
+    cumulative_continuity_error: float = 0.0  # |cumulative| at the last step
+    alpha_min: float = math.inf
+    alpha_max: float = -math.inf
     execution_time: float = math.nan  # the solver's own CPU seconds (master)
     clock_time: float = math.nan
     ended: bool = False  # the "End" line of a normal finish
@@ -104,6 +116,26 @@ class LogMonitor:
                                 f"{self.dt_min:.3g} s: velocities blew up) after "
                                 f"t = {self.time:.6g} s")
             return
+        m = _CONT.match(s)
+        if m:
+            local, cumulative = _float(m.group(1)), _float(m.group(3))
+            if math.isnan(local):
+                self._set_abort(f"continuity error is NaN at t = {self.time:.6g} s")
+            else:
+                self.max_continuity_error = max(self.max_continuity_error, abs(local))
+                self.cumulative_continuity_error = abs(cumulative)
+            return
+        m = _ALPHA.search(s)
+        if m:
+            lo, hi = _float(m.group(1)), _float(m.group(2))
+            if math.isnan(lo) or math.isnan(hi):
+                self._set_abort(f"alpha.water is NaN at t = {self.time:.6g} s")
+                return
+            self.alpha_min, self.alpha_max = min(self.alpha_min, lo), max(self.alpha_max, hi)
+            if lo < -self.alpha_limit or hi > 1.0 + self.alpha_limit:
+                self._set_abort(f"alpha.water unbounded (min {lo:.3g}, max {hi:.3g}, allowed "
+                                f"[{-self.alpha_limit:g}, {1 + self.alpha_limit:g}]) at t = {self.time:.6g} s")
+            return
         m = _EXEC.match(s)
         if m:
             self.execution_time = _float(m.group(1))
@@ -123,6 +155,14 @@ class LogMonitor:
             m = _SIGNAL.search(s)
             if m:
                 self.fatal = self.fatal or f"a rank was killed by signal {m.group(1)} ({m.group(2)})"
+
+    def monitors(self) -> dict:
+        """The log's monitors' extremes (None where the log had none)."""
+        def num(v):
+            return v if math.isfinite(v) else None
+        return {"max_courant": self.max_courant, "max_continuity_error": self.max_continuity_error,
+                "cumulative_continuity_error": self.cumulative_continuity_error,
+                "alpha_min": num(self.alpha_min), "alpha_max": num(self.alpha_max)}
 
     def time_text(self) -> str:
         return "before the first time step" if math.isnan(self.time) else f"t = {self.time:.6g} s"

@@ -75,6 +75,7 @@ class FoamResult:
     stable: bool
     cause: str = ""
     max_courant: float = 0.0
+    monitors: dict = field(default_factory=dict)  # from the solver log (foam_cases.monitor)
     case_dir: Path | None = None
     series_path: Path | None = None
     log_path: Path | None = None
@@ -249,7 +250,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
                      cell_size=float(cell_size), end_time=float(end_time), t_end=run.t_end,
                      n_steps=run.n_steps, wall_time_s=run.wall_time_s,
                      cpu_time_s=run.cpu_time_s, setup_time_s=setup, stable=not cause,
-                     cause=cause, max_courant=run.max_courant, case_dir=case,
+                     cause=cause, max_courant=run.max_courant, monitors=run.monitors, case_dir=case,
                      series_path=series_path if t.size else None, log_path=run.log_path,
                      patch_faces=mesh.patch_faces)
     _write_json(out / RESULT_FILE, res.to_dict())

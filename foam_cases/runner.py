@@ -23,7 +23,7 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from foam_cases.env import OpenFOAMMissing, foam_env, mpirun_command, require
@@ -105,6 +105,7 @@ class SolverRun:
     max_courant: float
     log_path: Path
     returncode: int | None
+    monitors: dict = field(default_factory=dict)  # LogMonitor.monitors(): Courant, continuity, alpha
 
 
 def _progress_line(label: str, mon: LogMonitor, end_time: float, elapsed: float) -> str:
@@ -186,4 +187,4 @@ def run_solver(case: str | Path, *, end_time: float, solver: str = "interFoam",
         cause = f"{solver} ended at {mon.time_text()} before the end time {end_time:g} s"
     return SolverRun(stable=not cause, cause=cause, t_end=mon.time, n_steps=mon.steps,
                      wall_time_s=wall, cpu_time_s=cpu, max_courant=mon.max_courant,
-                     log_path=log, returncode=rc)
+                     log_path=log, returncode=rc, monitors=mon.monitors())

@@ -92,6 +92,19 @@ def test_damaged_checkpoint_is_rejected(tmp_path, damage):
     assert "\n" not in str(err.value) and str(path) in str(err.value)
 
 
+def test_checksum_sees_a_consistent_zip_with_changed_contents(tmp_path):
+    """A member rewritten with a valid zip CRC (say, by a tool) still fails the checksum."""
+    path = checkpoint_path(tmp_path)
+    _write(path)
+    with np.load(path) as z:
+        members = {k: z[k] for k in z.files}
+    members["state.rho"] = members["state.rho"] + 1.0
+    with open(path, "wb") as fh:
+        np.savez(fh, **members)
+    with pytest.raises(CheckpointError, match="checksum does not match"):
+        read_checkpoint(path)
+
+
 def test_version_and_fingerprint_are_checked(tmp_path):
     path = checkpoint_path(tmp_path)
     _write(path, version=99)

@@ -1,6 +1,6 @@
 """OpenFOAM (interFoam) parameters a scene run accepts through ``--set`` (beside the
 scene's own). The mesh cell size is the run's dp (`--resolution` / `--dp`), so SPH and
-OpenFOAM at one resolution have the same spacing."""
+OpenFOAM at one resolution have the same spacing, unless ``cell_factor`` scales it."""
 from __future__ import annotations
 
 from benchmarks.scenes.params import Param
@@ -9,4 +9,6 @@ FOAM_PARAMS: tuple[Param, ...] = (
     Param("max_co", float, 0.5, doc="interFoam maxCo and maxAlphaCo (adjustTimeStep)", lo=0.01, hi=5.0),
     Param("n_procs", int, 1, "processes", "1: serial; > 1: decomposePar + mpirun -np N", lo=1, hi=1024),
     Param("timeout_s", float, 0.0, "s", "wall-clock limit of interFoam; 0: none", lo=0.0, hi=1.0e6),
+    Param("cell_factor", float, 1.0, doc="mesh cell size / dp (1: the SPH spacing; > 1: a coarser mesh)",
+          lo=0.25, hi=8.0),
 )

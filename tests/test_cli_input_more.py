@@ -1,0 +1,240 @@
+"""More bad input (issue 6), beside tests/test_cli_input.py: malformed matrix files, scene
+and solver values out of range, OpenFOAM programs missing from PATH, results folders that
+cannot be written (as root too), corrupt or mismatched checkpoints, ``--resume`` with
+nothing to resume. Each gets exit code 2, one line on stderr naming the field and value,
+no traceback, and nothing compiled (numba is never imported) or meshed."""
+from __future__ import annotations
+
+import os
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benchmarks.scenes import get_scene, parse_sets, resolve
+from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
+from sph.checkpoint import checkpoint_path, fingerprint, write_checkpoint
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBE = ("import sys; sys.argv = ['spillbench'] + sys.argv[1:]; "
+         "from benchmarks.cli import main; rc = main(); "
+         "sys.stderr.write('NUMBA_IMPORTED\\n' if 'numba' in sys.modules else ''); sys.exit(rc)")
+
+
+def _cli(args, env=None):
+    return subprocess.run([sys.executable, "-c", PROBE, *args], capture_output=True, text=True,
+                          timeout=120, cwd=ROOT, env=env)
+
+
+def _assert_one_line_exit_2(r, needle, out: Path | None = None):
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln]
+    assert "NUMBA_IMPORTED" not in lines, "numba was imported before the input was rejected"
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("spillbench: error:") and needle in lines[0], lines[0]
+    if out is not None:
+        assert not (out / "summary.json").exists()
+
+
+# --------------------------------------------------------------------------------------
+# malformed matrix files
+# --------------------------------------------------------------------------------------
+GOOD_RUN = 'scene = "hydrostatic"\nsolver = "sph"\nresolution = "ci"\n'
+MATRICES = [
+    ("not-toml", "[[run]\nscene = ", "not valid TOML"),
+    ("no-runs", "# nothing here\n", "run=None"),
+    ("run-not-table", "run = [1, 2]\n", "run[0]=1"),
+    ("unknown-key", "[[run]]\n" + GOOD_RUN + "colour = 'red'\n", "run[0].colour='red'"),
+    ("scene-not-string", "[[run]]\nscene = 3\nsolver = 'sph'\nresolution = 'ci'\n", "run[0].scene=3"),
+    ("unknown-scene", "[[run]]\nscene = 'weir'\nsolver = 'sph'\nresolution = 'ci'\n", "scene='weir'"),
+    ("set-out-of-range", "[[run]]\n" + GOOD_RUN + "set = { alpha = 5.0 }\n", "alpha='5.0'"),
+    ("duplicate-id", "[[run]]\n" + GOOD_RUN + "[[run]]\n" + GOOD_RUN, "hydrostatic-tank-sph-ci"),
+    ("negative-end-time", "[[run]]\n" + GOOD_RUN + "end_time = -1.0\n", "--end-time=-1.0"),
+    ("bad-resolution", "[[run]]\nscene = 'hydrostatic'\nsolver = 'sph'\nresolution = 'xl'\n",
+     "--resolution='xl'"),
+]
+
+
+@pytest.mark.parametrize("name, text, needle", MATRICES, ids=[m[0] for m in MATRICES])
+def test_malformed_matrix_file(tmp_path, name, text, needle):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    _assert_one_line_exit_2(_cli(["matrix", str(path), "--out", str(out)]), needle, out)
+
+
+def test_matrix_path_is_a_folder(tmp_path):
+    folder = tmp_path / "m.toml"
+    folder.mkdir()
+    _assert_one_line_exit_2(_cli(["matrix", str(folder), "--out", str(tmp_path / "o")]), "matrix=")
+
+
+# --------------------------------------------------------------------------------------
+# scene and solver values out of range
+# --------------------------------------------------------------------------------------
+RANGES = [
+    (["dam-break", "--set", "tank_length=0"], "tank_length="),
+    (["dam-break", "--set", "tank_length=1000"], "tank_length="),
+    (["dam-break", "--set", "column_width=-0.1"], "column_width="),
+    (["dam-break", "--set", "gate_speed=-1"], "gate_speed="),
+    (["hydrostatic", "--set", "end_time=0"], "end_time="),
+    (["dam-break", "--set", "c0=20000"], "c0='20000'"),
+    (["dam-break", "--set", "c0_coefficient=0.5"], "c0_coefficient='0.5'"),
+    (["dam-break", "--set", "h_factor=5"], "h_factor='5'"),
+    (["dam-break", "--set", "verlet_euler_every=0"], "verlet_euler_every='0'"),
+    (["dam-break", "--set", "delta=1.5"], "delta='1.5'"),
+    (["dam-break", "--set", "float32=maybe"], "float32='maybe'"),
+    (["dam-break", "--solver", "openfoam", "--set", "max_co=10"], "max_co='10'"),
+    (["dam-break", "--solver", "openfoam", "--set", "n_procs=0"], "n_procs='0'"),
+    (["dam-break", "--solver", "openfoam", "--set", "cell_factor=100"], "cell_factor='100'"),
+]
+
+
+@pytest.mark.parametrize("args, needle", RANGES, ids=[" ".join(a) for a, _ in RANGES])
+def test_value_out_of_range(tmp_path, args, needle):
+    out = tmp_path / "out"
+    _assert_one_line_exit_2(_cli(["run", *args, "--out", str(out)]), needle, out)
+
+
+# --------------------------------------------------------------------------------------
+# OpenFOAM programs missing (PATH without them; fake programs for the ones present)
+# --------------------------------------------------------------------------------------
+def _path_with(tmp_path, programs):
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir(exist_ok=True)
+    for p in programs:
+        f = bin_dir / p
+        f.write_text("#!/bin/sh\nexit 1\n")
+        f.chmod(f.stat().st_mode | stat.S_IXUSR)
+    return {**os.environ, "PATH": str(bin_dir)}
+
+
+@pytest.mark.parametrize("present, extra, needle", [
+    ((), [], "gmshToFoam, setFields, postProcess, interFoam not found"),
+    (("gmshToFoam", "setFields", "postProcess"), [], "program interFoam not found"),
+    (("gmshToFoam", "setFields", "postProcess", "interFoam"), ["--set", "n_procs=2"],
+     "decomposePar, mpirun not found"),
+], ids=["none", "no-interFoam", "parallel-no-mpirun"])
+def test_openfoam_program_missing(tmp_path, present, extra, needle):
+    out = tmp_path / "out"
+    r = _cli(["run", "hydrostatic", "--solver", "openfoam", *extra, "--out", str(out)],
+             env=_path_with(tmp_path, present))
+    _assert_one_line_exit_2(r, needle, out)
+    assert "--solver='openfoam'" in r.stderr
+    assert not (out / "case").exists() and not (out / "geometry").exists()  # nothing meshed
+
+
+# --------------------------------------------------------------------------------------
+# results folders that cannot be written (these work as root too)
+# --------------------------------------------------------------------------------------
+def test_out_is_a_regular_file(tmp_path):
+    f = tmp_path / "results"
+    f.write_text("not a folder")
+    _assert_one_line_exit_2(_cli(["run", "hydrostatic", "--out", str(f)]), f"--out={str(f)!r}")
+
+
+def test_matrix_out_under_a_regular_file(tmp_path):
+    f = tmp_path / "results"
+    f.write_text("not a folder")
+    _assert_one_line_exit_2(_cli(["matrix", "ci", "--out", str(f / "ci")]), "--out=")
+
+
+def test_out_name_too_long(tmp_path):
+    target = tmp_path / ("x" * 300)
+    _assert_one_line_exit_2(_cli(["run", "hydrostatic", "--out", str(target)]), "--out=")
+
+
+def test_out_on_a_filesystem_that_takes_no_folders():
+    _assert_one_line_exit_2(_cli(["run", "hydrostatic", "--out", "/proc/spillbench-results"]),
+                            "--out='/proc/spillbench-results'")
+
+
+# --------------------------------------------------------------------------------------
+# checkpoints: corrupt, mismatched, absent
+# --------------------------------------------------------------------------------------
+def _fingerprint(sets=()):
+    scene = get_scene("hydrostatic")
+    spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset=None, sets=parse_sets(list(sets)),
+                   resolution="ci", dp=None, end_time=None)
+    config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
+    return fingerprint(config, spec.output_interval)
+
+
+def _checkpoint(out: Path, *, fp=None, t=0.1, version=None):
+    out.mkdir(parents=True, exist_ok=True)
+    header = {"fingerprint": fp or _fingerprint(), "t": t, "steps": 10, "k": 2, "n": 3,
+              "frames": [], "monitors": {}, "wall_time_s": 0.0}
+    if version is not None:
+        header["version"] = version
+    arrays = {"pos": np.arange(6.0).reshape(2, 3), "rho": np.full(3, 1000.0)}
+    write_checkpoint(checkpoint_path(out), header=header, state_arrays=arrays,
+                     bodies=[np.zeros(1)], series={"probes": np.zeros((3, 2))})
+    return checkpoint_path(out)
+
+
+def _damage(path: Path, how: str):
+    raw = bytearray(path.read_bytes())
+    if how == "truncated":
+        raw = raw[: len(raw) - 200]
+    elif how == "flipped":
+        k = bytes(raw).index(np.full(3, 1000.0).tobytes())
+        raw[k + 5] ^= 0x40
+    else:
+        raw = bytearray(b"PK\x03\x04 garbage")
+    path.write_bytes(bytes(raw))
+
+
+RESUME = ["run", "hydrostatic", "--resume", "--out"]
+
+
+@pytest.mark.parametrize("how, needle", [
+    ("truncated", "is corrupt or truncated"),
+    ("flipped", "is corrupt"),  # the zip CRC or the checksum, whichever reads it first
+    ("garbage", "is corrupt or truncated"),
+])
+def test_corrupt_checkpoint(tmp_path, how, needle):
+    out = tmp_path / "run"
+    _damage(_checkpoint(out), how)
+    _assert_one_line_exit_2(_cli(RESUME + [str(out)]), needle, out)
+
+
+def test_checkpoint_of_another_version(tmp_path):
+    out = tmp_path / "run"
+    _checkpoint(out, version=0)
+    _assert_one_line_exit_2(_cli(RESUME + [str(out)]), "has version 0", out)
+
+
+def test_checkpoint_of_other_settings(tmp_path):
+    out = tmp_path / "run"
+    _checkpoint(out, fp=_fingerprint(["cfl=0.3"]))
+    _assert_one_line_exit_2(_cli(RESUME + [str(out)]), "solver.cfl=0.3, this run has solver.cfl=0.2", out)
+
+
+def test_checkpoint_at_or_after_the_end_time(tmp_path):
+    out = tmp_path / "run"
+    _checkpoint(out, t=0.5)
+    _assert_one_line_exit_2(_cli(RESUME + [str(out), "--end-time", "0.5"]), "--end-time=0.5", out)
+
+
+def test_resume_without_checkpoint(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    _assert_one_line_exit_2(_cli(RESUME + [str(out)]), "--resume: no checkpoint", out)
+
+
+def test_resume_openfoam(tmp_path):
+    _assert_one_line_exit_2(_cli(["run", "hydrostatic", "--solver", "openfoam", "--resume", "--out",
+                                  str(tmp_path / "o")]), "--resume=True")
+
+
+@pytest.mark.parametrize("value, needle", [("abc", "--checkpoint-interval='abc'"),
+                                           ("-5", "--checkpoint-interval='-5'"),
+                                           ("inf", "--checkpoint-interval='inf'")])
+def test_bad_checkpoint_interval(tmp_path, value, needle):
+    out = tmp_path / "o"
+    _assert_one_line_exit_2(_cli(["run", "hydrostatic", "--checkpoint-interval", value, "--out", str(out)]),
+                            needle, out)
