@@ -78,6 +78,18 @@ def source_stamp(solver: str, root: Path = ROOT) -> str:
     return "\n".join([f"total {total}"] + lines) + "\n"
 
 
+def stamp_diff(old: str, new: str) -> list[str]:
+    """The files (or the OpenFOAM version) that differ between two source stamps."""
+    def entries(text):
+        out = {}
+        for line in text.splitlines()[1:]:
+            digest, _, name = line.partition("  ") if not line.startswith("openfoam ") else (line, "", "openfoam")
+            out[name] = digest
+        return out
+    a, b = entries(old), entries(new)
+    return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+
+
 def write_if_changed(path: Path, text: str) -> bool:
     """Write ``text`` atomically unless the file already holds it (keeps its mtime)."""
     try:
@@ -109,7 +121,11 @@ def generate(matrix: Matrix, out: Path, *, spillbench: str | None = None,
     python = python or sys.executable
     specs = [(r, spec_of(r)) for r in matrix.runs]  # all validated before anything is written
     for solver in sorted({r.solver for r in matrix.runs}):
-        write_if_changed(mk / f"src-{solver}.sha256", source_stamp(solver, root))
+        path = mk / f"src-{solver}.sha256"
+        old = path.read_text(encoding="utf-8") if path.is_file() else None
+        new = source_stamp(solver, root)
+        if write_if_changed(path, new) and old is not None:
+            print(f"{path.name} changed ({', '.join(stamp_diff(old, new))}): the {solver} runs are stale")
     for r, spec in specs:
         body = {"id": r.id, "command": ["spillbench", *r.cli_args()], "spec": spec.record()}
         write_if_changed(mk / f"{r.id}.spec", json.dumps(body, indent=2, sort_keys=True, default=str) + "\n")

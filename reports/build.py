@@ -251,18 +251,22 @@ def solver_comparison(case: Case) -> list:
                           "over the scene's depth scale H; no tolerance is stated for it.")]
 
 
+_MONITORS = ("max_density_deviation", "max_escaped", "max_through_wall", "min_dt", "max_courant")
+
+
 def stability_table(case: Case) -> Table:
     rows = []
     for r in case.runs:
         s, mon = r.summary, r.summary.get("monitors") or {}
         stable = Cell("stable", "pass") if s.get("stable") else Cell(f"UNSTABLE: {s.get('cause')}", "unstable")
         where = s.get("where") or {}
+        other = "; ".join(f"{k} {fmt(v)}" for k, v in mon.items() if k not in _MONITORS)
         rows.append((r.label, stable, fmt(where) if where else "", fmt(mon.get("max_density_deviation")),
                      fmt(mon.get("max_escaped")), fmt(mon.get("max_through_wall")), fmt(mon.get("min_dt")),
-                     fmt(mon.get("max_courant")), fmt(s.get("n_steps")), fmt(s.get("wall_time_s"), 3),
+                     fmt(mon.get("max_courant")), other, fmt(s.get("n_steps")), fmt(s.get("wall_time_s"), 3),
                      fmt(s.get("particle_steps_per_s"), 3)))
     return Table(("run", "stable", "where", "max |rho/rho0 - 1|", "max escaped", "max through wall", "min dt [s]",
-                  "max Courant", "steps", "wall [s]", "particle-steps/s"), tuple(rows),
+                  "max Courant", "other monitors", "steps", "wall [s]", "particle-steps/s"), tuple(rows),
                  caption="Monitors' maxima over the run (SPH: density, escaped and through-wall particles, "
                          "time step; OpenFOAM: Courant number).")
 

@@ -13,7 +13,7 @@ import time
 import pytest
 
 from benchmarks.matrix import load, write_table
-from benchmarks.matrix_make import generate, source_stamp, status, write_if_changed
+from benchmarks.matrix_make import generate, source_stamp, stamp_diff, status, write_if_changed
 from benchmarks.scenes import SCENES, SceneError
 
 MAKE = shutil.which("make")
@@ -98,6 +98,7 @@ def test_source_stamp_follows_content_not_mtime(tmp_path):
     assert source_stamp("sph", tmp_path) == first
     (tmp_path / "sph" / "a.py").write_text("x = 2\n")
     assert source_stamp("sph", tmp_path) != first
+    assert stamp_diff(first, source_stamp("sph", tmp_path)) == ["sph/a.py"]
     stamp = tmp_path / "stamp"
     assert write_if_changed(stamp, "a") and not write_if_changed(stamp, "a") and write_if_changed(stamp, "b")
 
