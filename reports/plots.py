@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 
 from benchmarks.analytic import hydrostatic_pressure, ritter_depth, stoker, stoker_depth  # noqa: E402
 from benchmarks.metrics import front_position  # noqa: E402
-from benchmarks.references import LOBOVSKY_GAUGE_X, lobovsky_gauge, martin_moyce  # noqa: E402
+from benchmarks.references import LOBOVSKY_GAUGE_X, LOBOVSKY_H, lobovsky_gauge, martin_moyce  # noqa: E402
 from benchmarks.scenes import SCENES  # noqa: E402
 from geometry.series import probes_from_meta, read_series  # noqa: E402
 from reports.collect import SOLVER_LABEL, Case, Run  # noqa: E402
@@ -145,7 +145,7 @@ def gauge_plot(case: Case, files_dir: Path):
     ncol = 2 if len(names) > 1 else 1
     nrow = math.ceil(len(names) / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(7 * ncol / 1.4, 3.0 * nrow), squeeze=False)
-    H = 0.3
+    H = LOBOVSKY_H
     for ax, name in zip(axes.flat, names):
         for run, (meta, t, cols) in series:
             if name not in cols:

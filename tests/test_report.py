@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from benchmarks.matrix import load
-from benchmarks.matrix_make import generate
+from benchmarks.matrix_make import ROOT, SOURCES, generate, source_files
 from reports.__main__ import write_report
 
 pytestmark = pytest.mark.slow
@@ -71,16 +71,24 @@ def tiny(tmp_path_factory):
     toml = root / "tiny.toml"
     toml.write_text(TINY)
     out = root / "results"
-    mk = generate(load(str(toml)), out, spillbench=str(Path(sys.executable).parent / "spillbench"))
+    # The source stamps are taken from a frozen copy of the sources, so that edits made
+    # elsewhere in a shared checkout while this test runs do not count as "changed".
+    frozen = root / "src"
+    for solver in SOURCES:
+        for f in source_files(solver):
+            dest = frozen / f.relative_to(ROOT)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(f, dest)
+    mk = generate(load(str(toml)), out, spillbench=str(Path(sys.executable).parent / "spillbench"), root=frozen)
     targets = [str(out / i / "summary.json") for i in SPH_IDS]
     res = _make("-j2", "-f", str(mk), *targets)
     assert res.returncode == 0, res.stdout + res.stderr
-    return toml, out, mk, targets
+    return toml, out, mk, targets, frozen
 
 
 def test_make_runs_nothing_when_nothing_changed(tiny):
-    toml, out, mk, targets = tiny
-    generate(load(str(toml)), out)  # what `make ci` / `make bench` do first, every time
+    toml, out, mk, targets, frozen = tiny
+    generate(load(str(toml)), out, root=frozen)  # what `make ci` / `make bench` do first, every time
     assert _make("-q", "-f", str(mk), *targets).returncode == 0
     dry = _make("-n", "-f", str(mk), *targets)
     assert dry.returncode == 0 and "spillbench" not in dry.stdout and "rm -rf" not in dry.stdout, dry.stdout
@@ -90,7 +98,7 @@ def test_make_runs_nothing_when_nothing_changed(tiny):
 
 @pytest.fixture(scope="module")
 def report(tiny):
-    _, out, _, _ = tiny
+    out = tiny[1]
     page, twin = write_report(out)
     return out, page, twin
 
@@ -128,7 +136,7 @@ def test_report_opens_in_headless_chromium_with_every_section(report):
     overview = overview[:overview.index("</section>")]
     row = re.search(r"<tr><td>hydrostatic / tank</td><td>OpenFOAM</td>(.*?)</tr>", overview)
     assert row and 'class="missing">missing<' in row.group(1) and "pass" not in row.group(1), overview
-    assert re.search(r"<tr><td>hydraulic-jump</td><td>SPH</td><td class=\"missing\">missing<", overview)
+    assert re.search(r"<tr><td>hydraulic-jump[^<]*</td><td>SPH</td><td class=\"missing\">missing<", overview)
     assert re.search(r"<tr><td>dam-break / lobovsky</td><td>SPH</td><td class=\"missing\">missing<", overview)
 
 
@@ -148,8 +156,8 @@ def test_markdown_twin_has_the_same_sections_and_its_images_exist(report):
 
 
 def test_changing_one_entry_reruns_only_that_run(tiny):
-    toml, out, mk, targets = tiny
+    toml, out, mk, targets, frozen = tiny
     toml.write_text(TINY.replace('resolution = "coarse"\nend_time = 0.05', 'resolution = "coarse"\nend_time = 0.04'))
-    generate(load(str(toml)), out)
+    generate(load(str(toml)), out, root=frozen)
     assert _make("-q", "-f", str(mk), targets[0]).returncode == 0
     assert _make("-q", "-f", str(mk), targets[1]).returncode == 1
