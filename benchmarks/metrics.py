@@ -262,3 +262,67 @@ def flow_rate_mean(t, q, t0: float, t1: float | None = None) -> float:
     tt = np.concatenate(([t0], t[inside], [t1]))
     qq = np.concatenate(([np.interp(t0, t, q)], q[inside], [np.interp(t1, t, q)]))
     return float(np.sum(0.5 * (qq[1:] + qq[:-1]) * np.diff(tt)) / (t1 - t0))
+
+
+# --------------------------------------------------------------------------------------
+# Hydraulic jumps
+# --------------------------------------------------------------------------------------
+def toe_position(x_stations, depth_profile, threshold: float) -> np.ndarray:
+    """Jump-toe position per time [m]: the first x (from upstream) where the depth
+    profile exceeds `threshold` (the scene uses (d1 + d2) / 2), the crossing linearly
+    interpolated between that station and the one before; x_0 if the first station is
+    already deep; NaN if no station is. NaN depths count as dry."""
+    x = _increasing("x_stations", x_stations)
+    d = np.atleast_2d(np.asarray(depth_profile, float))
+    deep = np.nan_to_num(d, nan=0.0) > threshold
+    out = np.full(d.shape[0], np.nan)
+    for i, row in enumerate(deep):
+        if not row.any():
+            continue
+        k = int(np.argmax(row))
+        if k == 0:
+            out[i] = x[0]
+            continue
+        d0, d1 = d[i, k - 1], d[i, k]
+        out[i] = x[k - 1] + (threshold - d0) * (x[k] - x[k - 1]) / (d1 - d0)
+    return out
+
+
+class ToeStatistics(NamedTuple):
+    mean: float  # [m]
+    std: float  # [m]
+    drift: float  # least-squares slope over the window [m/s]
+
+
+def toe_statistics(t, x_toe, t0: float) -> ToeStatistics:
+    """Mean, standard deviation and drift (least-squares slope) of the toe position
+    over t >= t0, finite samples only; ValueError with fewer than two."""
+    t = np.asarray(t, float)
+    x = np.asarray(x_toe, float)
+    keep = (t >= t0) & np.isfinite(x)
+    if np.count_nonzero(keep) < 2:
+        raise ValueError(f"toe_statistics: fewer than 2 toe positions after t = {t0:g} s")
+    slope = float(np.polyfit(t[keep], x[keep], 1)[0])
+    return ToeStatistics(float(np.mean(x[keep])), float(np.std(x[keep])), slope)
+
+
+def roller_end(x_stations, mean_profile, x_toe: float, d2: float, fraction: float = 0.95) -> float:
+    """End of the roller [m]: the first station downstream of the toe where the
+    time-mean depth reaches `fraction` of the downstream depth d2 (the surface has
+    levelled out); NaN if it never does."""
+    x = _increasing("x_stations", x_stations)
+    d = np.asarray(mean_profile, float)
+    idx = np.nonzero((x > x_toe) & (d >= fraction * d2))[0]
+    return float(x[idx[0]]) if idx.size else float("nan")
+
+
+def quasi_steady_time(t, x_toe, mean: float, band: float) -> float:
+    """The earliest time after which the toe stays within `band` of `mean` [s]
+    (the jump is quasi-steady from then on); NaN if it is outside at the last sample."""
+    t = np.asarray(t, float)
+    x = np.asarray(x_toe, float)
+    outside = ~(np.abs(x - mean) <= band)
+    if outside[-1]:
+        return float("nan")
+    idx = np.nonzero(outside)[0]
+    return float(t[0]) if idx.size == 0 else float(t[idx[-1] + 1])

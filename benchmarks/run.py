@@ -4,12 +4,14 @@ entry), so both are judged by the same metric code.
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
 from benchmarks.scenes import RunSpec, SceneError, Series
 from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
 from benchmarks.summary import now, write_summary
+from geometry.model import BoundaryKind
 from geometry.series import read_series
 
 
@@ -47,6 +49,8 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
     if spec.solver == "sph":
         config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
         geometry = scene.build_geometry(spec.params, out / "geometry")
+        if geometry.boundaries_of(BoundaryKind.INLET, BoundaryKind.OUTLET):
+            config = dataclasses.replace(config, open_boundaries=True)  # buffer zones (sph.open_boundaries)
         record = _run_sph(spec, geometry, config, out, progress, resume, checkpoint_interval)
     else:
         geometry = scene.build_geometry(spec.params, out / "geometry")

@@ -7,7 +7,10 @@
             [grad v for SPS], [XSPH sum], and the viscous time-step bound;
 * wall i (DBC, Crespo et al. 2007): only the continuity sum over fluid neighbours, so
   the wall particle's density (hence pressure) rises as fluid approaches;
-* wall i (Adami et al. 2012): nothing -- its state comes from sph.walls before the loop.
+* wall i (Adami et al. 2012): nothing -- its state comes from sph.walls before the loop;
+  with no-slip the viscous terms (and the SPS velocity gradient, and XSPH) of fluid i
+  use the wall's extrapolated velocity v_j + wall_dv_j, the continuity and the time-step
+  bound its body velocity v_j (Adami et al. 2012, sec. 2.3).
 
 Open-boundary buffer particles (kinds inlet/outlet) count as fluid neighbours; the
 integrator ignores the sums computed for them. A uniform body force ``body_force_x``
@@ -54,6 +57,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
     g = config.gravity
     gx = config.body_force_x
     dbc = config.wall is Wall.DBC
+    no_slip = (not dbc) and config.no_slip  # Adami: the viscous terms see 2 v_b - v~ at walls
     ncx = grid.shape[0]
     nparts = 2 if grid.period_x > 0.0 else 1
     row_part = make_neighbour_functions(grid)[2]
@@ -61,7 +65,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
     @numba.njit(parallel=True, fastmath=True, boundscheck=False)
     def interactions(
         n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
-        ace, arho, visc_bound, tau, grad_v, xsph,
+        ace, arho, visc_bound, tau, grad_v, xsph, wall_dv,
     ):
         x = pos[0]
         z = pos[1]
@@ -127,13 +131,19 @@ def make_interactions(config: SolverConfig, grid: Grid):
                         dvx = vxi - vx[j]
                         dvz = vzi - vz[j]
                         vr = dvx * dx + dvz * dz
+                        if no_slip:  # wall_dv is 0 for fluid j
+                            dvx = dvx - wall_dv[0, j]
+                            dvz = dvz - wall_dv[1, j]
+                            vr_v = dvx * dx + dvz * dz
+                        else:
+                            vr_v = vr
                         rhoj = rho[j]
                         mj = mass[j]
                         rho_sum = rhoi + rhoj
                         r2eta = r2 + eta2
                         inv = 1.0 / (r2eta * rho_sum)
                         px, pz = pressure_pair(mj, f, dx, dz, pri + p_rho2[j])
-                        qx, qz = viscosity(mj, f, dx, dz, r2, dvx, dvz, vr, ci + cs[j], inv)
+                        qx, qz = viscosity(mj, f, dx, dz, r2, dvx, dvz, vr_v, ci + cs[j], inv)
                         ax += px + qx
                         az += pz + qz
                         fj = fluid[j]

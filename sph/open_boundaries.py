@@ -8,17 +8,36 @@ prescribed velocity U n and the hydrostatic density of a free surface at z_s,
     rho = rho0 (1 + rho0 g max(z_s - z, 0) / B)^(1/gamma),     m = rho dp^2.
 
 They move with that velocity and take no forces, but count as fluid neighbours (they
-give the fluid near the inlet full kernel support and the prescribed state). When one
+give the fluid near the inlet full kernel support and the prescribed state). A *level*
+inlet (a reservoir held at z_s, e.g. the tank behind a gate or a spillway's reservoir)
+prescribes only the hydrostatic density: its speed is, every step, the mean normal
+velocity max(<v . n>, 0) of the fluid within one kernel support downstream of the
+segment, so the flow rate is whatever the downstream control (gate, crest) passes. When one
 crosses the segment, (x - p0) . n >= 0, it becomes fluid, and a new buffer particle is
 placed one band depth upstream, x - layers dp n, with the same state: the inflow is
 U n over the segment, mass flux rho U L per unit width.
 
-Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid): a fluid
-particle that crosses it, (x - q0) . m > 0, becomes an outlet particle. Outlet particles
-take the velocity interpolated (Shepard) from their fluid neighbours -- zero gradient
-across the outlet -- and either the hydrostatic density of a prescribed level z_out
-(the tailwater) or the Shepard-interpolated fluid density when no level is given. They
-move with that velocity and are removed once a band depth (layers dp) past the segment.
+Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), two kinds:
+
+* free outflow (no level: a weir's or a spillway's end): a fluid particle that crosses
+  the segment, (x - q0) . m > 0, becomes an outlet particle; outlet particles take the
+  velocity and density interpolated (Shepard) from their fluid neighbours -- zero
+  gradient across the outlet -- move with that velocity and are removed once a band
+  depth (layers dp) past the segment;
+* a held tailwater level z_out (as DualSPHysics's fixed-zsurf outlets): the band behind
+  the segment is kept filled with outlet buffer particles on the lattice up to z_out,
+  with the hydrostatic density of that level, so the fluid sees a full tailwater column
+  however the flow arrives. They all move out at the prescribed outflow velocity
+  u_out = q / z_out (or, without one, at the mean normal velocity of the fluid within
+  one kernel support upstream, >= 0) and re-enter the band one band depth back when
+  they leave it; fluid that crosses the segment is removed. The prescribed velocity is
+  what holds the level: the fluid next to the column is dragged to u_out, so the
+  outflow is about u_out d_local, more than q while the tailwater is above z_out and
+  less below it, and the inflow q brings it back to z_out. (Measured on case 5: letting
+  the arriving fluid become the outlet drained the tailwater from 0.187 to 0.158 m in
+  3.5 s; a column moving with the fluid's own velocity drained it to 0.162 m, because
+  the roller's WCSPH pressure runs a few hundred Pa above hydrostatic and pushes the
+  column out.)
 
 Storage: particles are appended after the active ones and removed by moving them out of
 the grid (they sort past the active range at the next neighbour update). When the arrays
@@ -45,8 +64,9 @@ FLUID, INLET, OUTLET = 0, 3, 4
 FAR = 1.0e30  # a removed particle is moved here: outside every grid
 NO_LEVEL = -1.0e30
 
-# columns of the inlet / outlet spec arrays
-P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE = range(10)
+# columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets)
+P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND = range(12)
+N_COLUMNS = 12
 
 
 class OpenBoundaryError(ValueError):
@@ -55,23 +75,26 @@ class OpenBoundaryError(ValueError):
 
 @dataclass(frozen=True)
 class Inlet:
-    """Prescribed inflow through the straight segment p0-p1: normal speed [m/s] into the
-    fluid and the free-surface height [m] that sets the hydrostatic density."""
+    """Inflow through the straight segment p0-p1: normal speed [m/s] into the fluid (None:
+    a level inlet, the speed follows the fluid) and the free-surface height [m] that
+    sets the hydrostatic density."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
-    speed: float
+    speed: float | None
     surface: float
 
 
 @dataclass(frozen=True)
 class Outlet:
-    """Outflow through the straight segment q0-q1; `level` [m] prescribes the hydrostatic
-    pressure of a tailwater at that height, None extrapolates the fluid's state."""
+    """Outflow through the straight segment q0-q1; `level` [m] holds a tailwater column of
+    that height (None: free outflow, the fluid's state extrapolated); `speed` [m/s] the
+    held column's outflow velocity (None: the fluid's mean normal velocity)."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
     level: float | None = None
+    speed: float | None = None
 
 
 def _frame(p0, p1, inside, name: str):
@@ -89,23 +112,31 @@ def _frame(p0, p1, inside, name: str):
     return p0, t, n, length
 
 
-def spec_arrays(inlets, outlets, dp: float, layers: int, inside=None):
-    """Float arrays (k, 10) of the inlet and the outlet specs for the compiled pass.
+def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=None):
+    """Float arrays (k, N_COLUMNS) of the inlet and the outlet specs for the compiled pass.
 
     `inside(point) -> bool` tells the fluid side; inlet normals point into it, outlet
-    normals out of it.
+    normals out of it. `band`: the depth downstream of a level inlet whose fluid sets
+    its speed (one kernel support).
     """
-    inl = np.zeros((len(inlets), 10))
+    inl = np.zeros((len(inlets), N_COLUMNS))
     for k, b in enumerate(inlets):
-        if not (math.isfinite(b.speed) and b.speed > 0.0):
-            raise OpenBoundaryError(f"inlet speed={b.speed!r} is not allowed: a finite number > 0")
+        level = b.speed is None
+        if not level and not (math.isfinite(b.speed) and b.speed > 0.0):
+            raise OpenBoundaryError(f"inlet speed={b.speed!r} is not allowed: a finite number > 0 "
+                                    "(or None for a level inlet)")
         p0, t, n, length = _frame(b.p0, b.p1, inside, "inlet")
-        inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp, b.speed, b.surface]
-    out = np.zeros((len(outlets), 10))
+        inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp,
+                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band]
+    out = np.zeros((len(outlets), N_COLUMNS))
     for k, b in enumerate(outlets):
         p0, t, n, length = _frame(b.p0, b.p1, inside, "outlet")
         level = NO_LEVEL if b.level is None else float(b.level)
-        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp, 0.0, level]
+        mode = 0.0 if b.level is None else (1.0 if b.speed is None else 2.0)  # 2: fixed u_out
+        if b.speed is not None and not (math.isfinite(b.speed) and b.speed > 0.0):
+            raise OpenBoundaryError(f"outlet speed={b.speed!r} is not allowed: a finite number > 0 or None")
+        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp,
+                  0.0 if b.speed is None else b.speed, level, mode, band]
     return inl, out
 
 
@@ -115,13 +146,18 @@ def hydrostatic_rho(config: SolverConfig, depth):
     return config.rho0 * (1.0 + config.rho0 * config.gravity * d / config.tait_b) ** (1.0 / config.gamma)
 
 
-def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: float):
-    """Initial inlet buffers on the fluid lattice: (pos (2, k), vel (2, k), rho (k,))."""
-    pos, vel, rho = [np.zeros((2, 0))], [np.zeros((2, 0))], [np.zeros(0)]
+def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: float,
+                     outlet_spec: np.ndarray | None = None):
+    """Initial buffers on the fluid lattice: (pos (2, k), vel (2, k), rho (k,), kind (k,)):
+    every inlet's band, and every level outlet's band below its level."""
+    pos, vel, rho, kind = [np.zeros((2, 0))], [np.zeros((2, 0))], [np.zeros(0)], [np.zeros(0, np.int8)]
     x_ref, z_ref = origin
-    for s in inlet_spec:
+    specs = [(s, 1.0, INLET) for s in inlet_spec]
+    if outlet_spec is not None:
+        specs += [(s, -1.0, OUTLET) for s in outlet_spec if s[LEVEL_MODE] != 0.0]
+    for s, sign, k_buf in specs:
         p0 = s[[P0X, P0Z]]
-        n = s[[NX, NZ]]
+        n = sign * s[[NX, NZ]]  # into the fluid
         t = s[[TX, TZ]]
         corners = np.array([p0, p0 + s[LENGTH] * t, p0 - s[DEPTH] * n, p0 + s[LENGTH] * t - s[DEPTH] * n])
         lo, hi = corners.min(axis=0), corners.max(axis=0)
@@ -133,11 +169,15 @@ def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: f
         along = t @ rel
         behind = -(n @ rel)
         keep = (along >= 0.0) & (along < s[LENGTH]) & (behind > 0.0) & (behind <= s[DEPTH] + 1e-9 * dp)
+        if k_buf == OUTLET:
+            keep &= z < s[SURFACE]
         p = np.stack([x[keep], z[keep]])
         pos.append(p)
-        vel.append(np.repeat((s[SPEED] * n)[:, None], p.shape[1], axis=1))
+        vel.append(np.repeat((sign * s[SPEED] * n)[:, None], p.shape[1], axis=1))
         rho.append(hydrostatic_rho(config, s[SURFACE] - p[1]))
-    return np.concatenate(pos, axis=1), np.concatenate(vel, axis=1), np.concatenate(rho)
+        kind.append(np.full(p.shape[1], k_buf, np.int8))
+    return (np.concatenate(pos, axis=1), np.concatenate(vel, axis=1), np.concatenate(rho),
+            np.concatenate(kind))
 
 
 @lru_cache(maxsize=None)
@@ -197,14 +237,36 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 if d < dbest:
                     dbest = d
                     best = k
-            level = outlets[best, SURFACE]
+            if outlets[best, LEVEL_MODE] != 0.0:
+                continue  # a held level: state set by open_pass and at creation
             if wsum > 0.0:
                 vel[0, i] = ux / wsum
                 vel[1, i] = uz / wsum
-                if level == NO_LEVEL:
-                    rho[i] = rs / wsum
-            if level != NO_LEVEL:
-                rho[i] = rho0 * (1.0 + g_b * max(level - z[i], 0.0)) ** inv_gamma
+                rho[i] = rs / wsum
+
+    @numba.njit
+    def level_speeds(n, pos, vel, kind, inlets, side):
+        """Level inlets (side 1) / outlets (side -1): speed = max(mean velocity of the
+        fluid in the band along the spec's normal, 0); the band lies on the fluid side."""
+        nin = inlets.shape[0]
+        acc = np.zeros(nin)
+        cnt = np.zeros(nin)
+        for i in range(n):
+            if kind[i] != FLUID:
+                continue
+            for b in range(nin):
+                if inlets[b, LEVEL_MODE] != 1.0:
+                    continue
+                rx = pos[0, i] - inlets[b, P0X]
+                rz = pos[1, i] - inlets[b, P0Z]
+                normal = side * (rx * inlets[b, NX] + rz * inlets[b, NZ])
+                along = rx * inlets[b, TX] + rz * inlets[b, TZ]
+                if 0.0 <= normal <= inlets[b, BAND] and 0.0 <= along <= inlets[b, LENGTH]:
+                    acc[b] += vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ]
+                    cnt[b] += 1.0
+        for b in range(nin):
+            if inlets[b, LEVEL_MODE] == 1.0 and cnt[b] > 0.0:
+                inlets[b, SPEED] = max(acc[b] / cnt[b], 0.0)
 
     @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
@@ -212,6 +274,16 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         capacity = pos.shape[1]
         full = False
         m = n
+        level_inlets = False
+        for b in range(inlets.shape[0]):
+            level_inlets = level_inlets or inlets[b, LEVEL_MODE] != 0.0
+        if level_inlets:
+            level_speeds(n, pos, vel, kind, inlets, 1.0)
+        level_outlets = False
+        for b in range(outlets.shape[0]):
+            level_outlets = level_outlets or outlets[b, LEVEL_MODE] == 1.0
+        if level_outlets:
+            level_speeds(n, pos, vel, kind, outlets, -1.0)
         for i in range(n):
             k = kind[i]
             if k == INLET:
@@ -220,8 +292,15 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     rz = pos[1, i] - inlets[b, P0Z]
                     along = rx * inlets[b, TX] + rz * inlets[b, TZ]
                     normal = rx * inlets[b, NX] + rz * inlets[b, NZ]
-                    if normal < 0.0 or along < -0.5 * inlets[b, LENGTH] or along > 1.5 * inlets[b, LENGTH]:
+                    if along < -0.5 * inlets[b, LENGTH] or along > 1.5 * inlets[b, LENGTH]:
                         continue
+                    if normal < -1.5 * inlets[b, DEPTH]:
+                        continue  # another inlet's buffer
+                    if inlets[b, LEVEL_MODE] != 0.0:
+                        vel[0, i] = inlets[b, SPEED] * inlets[b, NX]
+                        vel[1, i] = inlets[b, SPEED] * inlets[b, NZ]
+                    if normal < 0.0:
+                        break
                     if m >= capacity:
                         full = True
                         break
@@ -255,13 +334,25 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     rz = pos[1, i] - outlets[b, P0Z]
                     along = rx * outlets[b, TX] + rz * outlets[b, TZ]
                     normal = rx * outlets[b, NX] + rz * outlets[b, NZ]
-                    if normal <= 0.0 or along < -outlets[b, DEPTH] or along > outlets[b, LENGTH] + outlets[b, DEPTH]:
+                    if along < -outlets[b, DEPTH] or along > outlets[b, LENGTH] + outlets[b, DEPTH]:
                         continue
+                    if normal < -1.5 * outlets[b, DEPTH]:
+                        continue
+                    held = outlets[b, LEVEL_MODE] != 0.0
+                    if held and k == OUTLET:
+                        vel[0, i] = outlets[b, SPEED] * outlets[b, NX]
+                        vel[1, i] = outlets[b, SPEED] * outlets[b, NZ]
+                        if normal > outlets[b, DEPTH]:  # re-enter the band one depth back
+                            pos[0, i] -= outlets[b, DEPTH] * outlets[b, NX]
+                            pos[1, i] -= outlets[b, DEPTH] * outlets[b, NZ]
+                        break
+                    if normal <= 0.0:
+                        break
                     if k == FLUID:
                         kind[i] = OUTLET
                         ob_count[1] += 1
                         ob_mass[1] += mass[i]
-                    if normal > outlets[b, DEPTH]:
+                    if held or normal > outlets[b, DEPTH]:
                         pos[0, i] = FAR
                         pos[1, i] = FAR
                         ob_count[2] += 1
@@ -271,3 +362,42 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         return m, full
 
     return outlet_state, open_pass
+
+
+def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tuple]:
+    """Inlets, outlets and initial region velocities a scene geometry records.
+
+    Reads the INLET / OUTLET boundary polylines (one `Inlet` / `Outlet` per segment) and
+    ``parameters["derived"]`` as `geometry.hydraulic_jump` (and the OpenFOAM case, see
+    foam_cases.case.open_boundaries) read it: ``inlet = {"kind": "velocity", "depth": d1,
+    "velocity": v1}`` or ``{"kind": "level", "level": H, "velocity": q / H}``,
+    ``outlet_level`` (None: extrapolated outflow), the flow ``q`` (or ``q_rating``) that
+    sets a held outlet's velocity q / level, and ``initial_velocity = {region: vx}``.
+    """
+    from geometry.model import BoundaryKind  # noqa: PLC0415
+
+    derived = dict(geometry.parameters.get("derived") or {})
+    inlets, outlets = [], []
+    inlet_lines = geometry.boundaries_of(BoundaryKind.INLET)
+    if inlet_lines:
+        spec = derived.get("inlet")
+        if not isinstance(spec, dict) or not ("velocity" in spec or spec.get("kind") == "level"):
+            raise OpenBoundaryError(f"scene {geometry.scene!r} has an inlet but its parameters "
+                                    f"give neither an inlet velocity nor a level: {spec!r}")
+        surface = float(spec["depth"] if "depth" in spec else spec["level"])
+        # a level inlet (tank, reservoir) lets the downstream control set the flow
+        speed = None if spec.get("kind") == "level" else float(spec["velocity"])
+        for b in inlet_lines:
+            pts = np.asarray(b.points, float)
+            for a, c in zip(pts[:-1], pts[1:]):
+                inlets.append(Inlet(tuple(a), tuple(c), speed, surface))
+    level = derived.get("outlet_level")
+    q = derived.get("q", derived.get("q_rating"))  # the scene's flow per unit width
+    out_speed = None if (level is None or not q) else float(q) / float(level)
+    for b in geometry.boundaries_of(BoundaryKind.OUTLET):
+        pts = np.asarray(b.points, float)
+        for a, c in zip(pts[:-1], pts[1:]):
+            outlets.append(Outlet(tuple(a), tuple(c), None if level is None else float(level),
+                                  out_speed))
+    velocity = tuple((name, (float(v), 0.0)) for name, v in (derived.get("initial_velocity") or {}).items())
+    return tuple(inlets), tuple(outlets), velocity

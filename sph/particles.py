@@ -108,6 +108,8 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         a["xsph"] = np.zeros((dim, cap), f8)
     if config.shepard_every > 0:
         a["rho_filtered"] = np.zeros(cap, f8)
+    if config.wall.value == "adami" and config.no_slip:
+        a["wall_dv"] = np.zeros((dim, cap), f8)
     if config.open_boundaries:
         a["ob_count"] = np.zeros(4, np.int64)
         a["ob_mass"] = np.zeros(2, np.float64)
@@ -139,4 +141,4 @@ def grow_state(state: ParticleState, n: int, capacity: int) -> None:
 ONE_D = frozenset({"rho0", "rho_m1", "rho_filtered", "ob_mass"})
 _EMPTY_1D = np.zeros(0, np.float64)
 _EMPTY_ROWS = np.zeros((4, 0), np.float64)
-_EMPTY = {"inlets": np.zeros((0, 10)), "outlets": np.zeros((0, 10)), "ob_count": np.zeros(0, np.int64)}
+_EMPTY = {"inlets": np.zeros((0, 12)), "outlets": np.zeros((0, 12)), "ob_count": np.zeros(0, np.int64)}

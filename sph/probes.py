@@ -15,6 +15,9 @@
   gauges, is `surface_height`; on the Lobovsky gauges H3/H4 it reads the splash after
   the wall impact as water: RMS 0.13 H and 0.36 H against 0.03-0.05 H for the
   volume depth, measured at ci resolution.)
+* Flow section: the flow rate per unit width through the vertical line at x, the same
+  column integral weighted by the velocity, q = int (rho u)_I dz / rho0
+  = sum_j m_j u_j W1(|x - x_j|) / rho0 [m^2/s] -- OpenFOAM's int alpha.water U_x dz.
 * Pressure sensor: Shepard-normalised interpolation of the fluid pressure,
   P(x) = sum_j P_j V_j W / sum_j V_j W over fluid neighbours, V_j = m_j / rho_j;
   0 when no fluid is within the kernel support.
@@ -26,7 +29,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from geometry.probes import DepthGauge, DepthProfile, PressureSensor
+from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid
@@ -117,8 +120,9 @@ def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
 
 @lru_cache(maxsize=None)
 def make_column_integral(config: SolverConfig, grid: Grid):
-    """njit column(xs, zlo, zhi, pos, mass, fluid, start) -> sum_j m_j W1(|x - x_j|)
-    over fluid particles with zlo <= z_j <= zhi, for every line x in xs."""
+    """njit column(xs, zlo, zhi, pos, mass, weight, start) -> sum_j m_j w_j W1(|x - x_j|)
+    over particles with zlo <= z_j <= zhi, for every line x in xs (w = the fluid factor
+    for a depth, fluid factor x u_x for a flow rate)."""
     if config.dim != 2:
         raise NotImplementedError("depth lines are built for 2D scenes (dim=2) only")
     table = kernel_marginal_table(config)
@@ -131,7 +135,7 @@ def make_column_integral(config: SolverConfig, grid: Grid):
     period = grid.period_x
 
     @numba.njit(parallel=True, fastmath=True)
-    def column(xs, zlo, zhi, pos, mass, fluid, start):
+    def column(xs, zlo, zhi, pos, mass, weight, start):
         m = xs.size
         out = np.zeros(m)
         for k in numba.prange(m):
@@ -156,7 +160,7 @@ def make_column_integral(config: SolverConfig, grid: Grid):
                         u = d * inv_ds
                         i0 = int(u)
                         f = u - i0
-                        acc += mass[j] * fluid[j] * ((1.0 - f) * table[i0] + f * table[i0 + 1])
+                        acc += mass[j] * weight[j] * ((1.0 - f) * table[i0] + f * table[i0 + 1])
             out[k] = acc
         return out
 
@@ -183,6 +187,7 @@ class ProbeSampler:
         self.config = config
         self.interp = make_point_interpolation(config, grid)
         self.lines: list[tuple[str, float, float, float]] = []  # column, x, z_bed, z_top
+        self.flows: list[tuple[str, float, float, float]] = []  # column, x, z0, z1
         self.sensors: list[tuple[str, float, float]] = []
         self.column = make_column_integral(config, grid)
         for probe in probes:
@@ -193,6 +198,10 @@ class ProbeSampler:
             elif isinstance(probe, PressureSensor):
                 self.sensors.append((probe.name, probe.x, probe.z))
                 continue
+            elif isinstance(probe, FlowSection):
+                self.flows.append((probe.name, probe.x, probe.z0 - config.support,
+                                   min(probe.z1, z_limit)))
+                continue
             else:
                 continue
             top = min(probe.z_top, z_limit)
@@ -201,22 +210,32 @@ class ProbeSampler:
         self.line_x = np.array([x for _, x, _, _ in self.lines], dtype=np.float64)
         self.line_zlo = np.array([zb - config.support for _, _, zb, _ in self.lines], dtype=np.float64)
         self.line_zhi = np.array([zt for _, _, _, zt in self.lines], dtype=np.float64)
+        self.flow_x = np.array([x for _, x, _, _ in self.flows], dtype=np.float64)
+        self.flow_zlo = np.array([z for _, _, z, _ in self.flows], dtype=np.float64)
+        self.flow_zhi = np.array([z for _, _, _, z in self.flows], dtype=np.float64)
         pts = [np.array([[x], [z]]) for _, x, z in self.sensors]
         self.points = np.ascontiguousarray(np.concatenate(pts, axis=1)) if pts else np.zeros((2, 0))
 
     @property
     def names(self) -> list[str]:
-        return [name for name, *_ in self.lines] + [name for name, *_ in self.sensors]
+        return ([name for name, *_ in self.lines] + [name for name, *_ in self.flows]
+                + [name for name, *_ in self.sensors])
 
     def sample(self, state, n: int) -> dict[str, float]:
-        """Depth [m] of every gauge/profile station and pressure [Pa] of every sensor."""
+        """Depth [m] of every gauge/profile station, flow rate [m^2/s] of every section
+        and pressure [Pa] of every sensor."""
         values: dict[str, float] = {}
+        inv_rho0 = 1.0 / self.config.rho0
         if self.lines:
             depth = self.column(self.line_x, self.line_zlo, self.line_zhi, state["pos"],
                                 state["mass"], state["fluid"], state["start"])
-            inv_rho0 = 1.0 / self.config.rho0
             for k, (name, *_rest) in enumerate(self.lines):
                 values[name] = float(depth[k]) * inv_rho0
+        if self.flows:
+            flux = self.column(self.flow_x, self.flow_zlo, self.flow_zhi, state["pos"], state["mass"],
+                               state["fluid"] * state["vel"][0], state["start"])
+            for k, (name, *_rest) in enumerate(self.flows):
+                values[name] = float(flux[k]) * inv_rho0
         if self.points.shape[1] == 0:
             return values
         out = self.interp(self.points, state["pos"], state["mass"], state["rho"],

@@ -25,7 +25,7 @@ import os
 import resource
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +40,7 @@ from sph.energy import EnergyMonitor, MonitorLog
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
-from sph.open_boundaries import Inlet, Outlet, buffer_particles, spec_arrays
+from sph.open_boundaries import Inlet, Outlet, buffer_particles, from_geometry, spec_arrays
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, make_step
@@ -58,7 +58,8 @@ class RunOptions:
     max_density_deviation: float = 0.1
     progress: bool = True
     label: str = "sph"
-    # open boundaries (config.open_boundaries must be on when any is given)
+    # open boundaries (config.open_boundaries must be on when any is given); with
+    # config.open_boundaries and none given, they come from the geometry (from_geometry)
     inlets: tuple[Inlet, ...] = ()
     outlets: tuple[Outlet, ...] = ()
     # initial velocity (vx, vz) of the fluid in named WATER regions (e.g. a jump's inflow layer)
@@ -159,14 +160,19 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     grid = make_grid(2, (xmin, zmin), (xmax, zmax), config.support, config.periodic_x)
     pos, kind, body = particles.pos, particles.kind, particles.body
     rho = hydrostatic_initial_density(config, pos, kind)
+    if config.open_boundaries and not (options.inlets or options.outlets):
+        inlets, outlets, region_velocity = from_geometry(geometry)
+        options = replace(options, inlets=inlets, outlets=outlets,
+                          region_velocity=options.region_velocity or region_velocity)
     vel = _initial_velocity(geometry, options, pos, kind)
     open_specs = _open_specs(geometry, config, options, particles.origin)
     if open_specs is not None:
-        bpos, bvel, brho = buffer_particles(config, open_specs[0], particles.origin, config.dp)
+        bpos, bvel, brho, bkind = buffer_particles(config, open_specs[0], particles.origin, config.dp,
+                                                   open_specs[1])
         pos = np.concatenate([pos, bpos], axis=1)
         vel = np.concatenate([vel, bvel], axis=1)
         rho = np.concatenate([rho, brho])
-        kind = np.concatenate([kind, np.full(brho.size, ParticleKind.INLET, np.int8)])
+        kind = np.concatenate([kind, bkind])
         body = np.concatenate([body, np.full(brho.size, -1, np.int16)])
     capacity = pos.shape[1] + (max(pos.shape[1] // 4, 1024) if open_specs is not None else 0)
     state = allocate_state(config, grid, pos, kind, body, rho, capacity=capacity, vel=vel)
@@ -319,7 +325,7 @@ def _open_specs(geometry: SceneGeometry, config: SolverConfig, options: RunOptio
 
     container = MplPath(np.asarray(geometry.domain_polygon, float))
     layers = int(math.ceil(config.support / config.dp - 1e-9))
-    return spec_arrays(options.inlets, options.outlets, config.dp, layers,
+    return spec_arrays(options.inlets, options.outlets, config.dp, layers, config.support,
                        inside=lambda p: bool(container.contains_point(p)))
 
 

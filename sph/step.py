@@ -53,6 +53,7 @@ ARRAY_ARGS = (
     "inv_rho", "ace", "arho", "visc_bound", "cell", "order", "start", "scratch_rows",
     "scratch_f8", "scratch_i8", "scratch_i16", "pos0", "vel0", "rho0", "vel_m1", "rho_m1",
     "tau", "grad_v", "xsph", "rho_filtered", "inlets", "outlets", "ob_count", "ob_mass",
+    "wall_dv",
 )
 
 
@@ -150,13 +151,13 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
 
     @numba.njit
     def forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
-               ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now):
+               ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv):
         eos(n, rho, press, p_rho2, cs, inv_rho)
         if adami_on:
-            adami(n, pos, vel, rho, press, fluid, kind, body, body_vel_now, cell, start)
+            adami(n, pos, vel, rho, press, fluid, kind, body, body_vel_now, cell, start, wall_dv)
             eos(n, rho, press, p_rho2, cs, inv_rho)
         interactions(n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
-                     ace, arho, visc_bound, tau, grad_v, xsph)
+                     ace, arho, visc_bound, tau, grad_v, xsph, wall_dv)
         if sps_on:
             sps_stress(n, grad_v, inv_rho, fluid, tau)
 
@@ -165,7 +166,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass,
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv,
                 body_velocity, body_travel, body_moved, body_vel_now):
         steps = 0
         status = OK
@@ -176,7 +177,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
             if open_on:
                 outlet_state(n, pos, vel, rho, kind, cell, start, outlets)
             forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
-                   ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now)
+                   ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv)
             dt_cfl = time_step(n, ace, cs, visc_bound, fluid)
             if not dt_cfl >= dt_floor:  # also catches NaN
                 status = DT_COLLAPSE
@@ -190,7 +191,8 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 predictor(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
                           pos0, vel0, rho0)
                 forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell,
-                       start, ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now)
+                       start, ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now,
+                       wall_dv)
                 corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
                           pos0, vel0, rho0)
             else:
@@ -216,7 +218,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass):
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv):
         n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                     scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
         eos(n, rho, press, p_rho2, cs, inv_rho)  # walls keep the state of the last step's forces

@@ -8,9 +8,12 @@ with fluid neighbours f (kernel W_wf, r_wf = x_w - x_f):
     rho_w = rho0 (p_w / B + 1)^(1/gamma)                                     (Tait, inverted)
     v~_w  = sum_f v_f W_wf / sum_f W_wf,      v_w = 2 v_body - v~_w          (eqs. 22-23)
 
-g = (body_force_x, -g). The extrapolated velocity v_w (no-slip) replaces the wall's own
-velocity in the pair terms (viscosity and continuity) so that the velocity interpolated
-at the wall surface is the body's; free slip keeps the body velocity. The pressure is
+g = (body_force_x, -g). The extrapolated velocity v_w (no-slip) is seen by the viscous
+terms only (kept as ``wall_dv = v_w - v_body``, zero for fluid), so that the velocity
+interpolated at the wall surface is the body's; the continuity equation and the wall's
+own motion use the body velocity (Adami et al. 2012, sec. 2.3: using the extrapolated
+velocity there too lets a fast stream along a wall (a 2 m/s jet over the bed) decompress
+the fluid next to it and leak through -- measured here on the hydraulic jump). The pressure is
 clamped at p_w >= 0 (as DBC walls are kept at rho >= rho0: no suction that glues fluid
 to walls). The wall's acceleration a_w is zero for fixed walls and for bodies moving at
 a constant prescribed velocity (the Janosi gate), so it is left out.
@@ -36,10 +39,10 @@ MOVING = 2
 
 @lru_cache(maxsize=None)
 def make_adami_walls(config: SolverConfig, grid: Grid):
-    """njit adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start).
+    """njit adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv).
 
-    Sets rho (and vel with no-slip) of every wall particle (fluid == 0) from its fluid
-    neighbours; the equation of state then gives its pressure as for any particle.
+    Sets rho (and wall_dv with no-slip) of every wall particle (fluid == 0) from its
+    fluid neighbours; the equation of state then gives its pressure as for any particle.
     """
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx = grid.shape[0]
@@ -53,11 +56,14 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
     no_slip = config.no_slip
 
     @numba.njit(parallel=True, fastmath=True, boundscheck=False)
-    def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start):
+    def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv):
         x = pos[0]
         z = pos[1]
         for i in numba.prange(n):
             if fluid[i] != 0.0:
+                if no_slip:
+                    wall_dv[0, i] = 0.0
+                    wall_dv[1, i] = 0.0
                 continue
             c = cell[i]
             ix = c % ncx
@@ -96,14 +102,14 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
                 p = max(p, 0.0)
                 rho[i] = rho0 * (p * inv_b + 1.0) ** inv_gamma
                 if no_slip:
-                    vel[0, i] = 2.0 * bx - ux / wsum
-                    vel[1, i] = 2.0 * bz - uz / wsum
-                else:
-                    vel[0, i] = bx
-                    vel[1, i] = bz
+                    wall_dv[0, i] = bx - ux / wsum
+                    wall_dv[1, i] = bz - uz / wsum
             else:
                 rho[i] = rho0
-                vel[0, i] = bx
-                vel[1, i] = bz
+                if no_slip:
+                    wall_dv[0, i] = 0.0
+                    wall_dv[1, i] = 0.0
+            vel[0, i] = bx
+            vel[1, i] = bz
 
     return adami

@@ -17,10 +17,9 @@ std 0.03 m), so Q_down is -8.4 %, the d1 gauge (x = 1.2 m) reads the roller (Fr1
 0.67; the stream upstream of the toe has Fr1 = 3.14) and d2 = 0.173 m is -7.4 % of the
 experiment: those three criteria are strict xfails with the figures in their reasons.
 
-Toe position (benchmarks.metrics has no toe function): at each time, the first
-station of the ``toe`` depth profile, from upstream, where the depth exceeds
-(d1 + d2) / 2, the crossing linearly interpolated between that station and the one
-before (`toe_position`).
+Toe position: `benchmarks.metrics.toe_position` (the one implementation both solvers'
+metrics use): the first station of the ``toe`` profile, from upstream, where the depth
+exceeds (d1 + d2) / 2, interpolated between that station and the one before.
 """
 from __future__ import annotations
 
@@ -30,7 +29,7 @@ import numpy as np
 import pytest
 
 from benchmarks.analytic import CHACHEREAU_CHANSON_CASES, belanger_d2, froude
-from benchmarks.metrics import flow_rate_mean
+from benchmarks.metrics import flow_rate_mean, toe_position
 from foam_cases.case import CaseSettings, OpenBoundaries, case_files, open_boundaries
 from foam_cases.foamio import read_foam_file
 from foam_cases.probes import plan_probes
@@ -49,26 +48,6 @@ WINDOW = 2.0  # [s] the statistics are taken over the last WINDOW seconds
 
 def case5_geometry(**kw):
     return build_hydraulic_jump(layout="inflow", d1=CASE5.d1, q=CASE5.q, width=CASE5.width, **kw)
-
-
-def toe_position(x_stations, depth_profile, threshold: float) -> np.ndarray:
-    """Per time, the first x (from upstream) where the depth profile exceeds
-    `threshold`: the crossing interpolated between that station and the one before;
-    x_0 if the first station is already deep; NaN if no station is."""
-    x = np.asarray(x_stations, float)
-    d = np.atleast_2d(np.asarray(depth_profile, float))
-    deep = np.nan_to_num(d, nan=0.0) > threshold
-    out = np.full(d.shape[0], np.nan)
-    for i, row in enumerate(deep):
-        if not row.any():
-            continue
-        k = int(np.argmax(row))
-        if k == 0:
-            out[i] = x[0]
-            continue
-        d0, d1 = d[i, k - 1], d[i, k]
-        out[i] = x[k - 1] + (threshold - d0) * (x[k] - x[k - 1]) / (d1 - d0)
-    return out
 
 
 # ------------------------------------------------------------------ no OpenFOAM needed

@@ -67,6 +67,11 @@ class Scene(ABC):
         """The length a resolution divides: dp = reference_length / cells[resolution]."""
         return self.reference_depth(p)
 
+    def solver_defaults(self, solver: str) -> dict[str, Any]:
+        """The scene's own defaults for the solver's --set parameters (e.g. a jump's SPS
+        viscosity); --set still overrides them."""
+        return {}
+
     @abstractmethod
     def build_geometry(self, p: dict[str, Any], out_dir: Path | None) -> SceneGeometry:
         ...
@@ -142,7 +147,8 @@ def resolve(scene: Scene, *, solver: str, solver_params: tuple[Param, ...], pres
     scene_sets = {k: v for k, v in sets.items() if k in own}
     params = resolve_params(scene.params, scene.presets[preset], scene_sets, scene.name)
     scene.check(params)
-    options = resolve_params(solver_params, {}, {k: v for k, v in sets.items() if k in solver_names},
+    options = resolve_params(solver_params, scene.solver_defaults(solver),
+                             {k: v for k, v in sets.items() if k in solver_names},
                              solver)
     if dp is None:
         dp = scene.reference_length(params) / scene.cells[resolution]

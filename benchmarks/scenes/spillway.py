@@ -1,0 +1,117 @@
+"""The spillway chute: reservoir, WES ogee crest, chute, stilling basin (2D section).
+
+Geometry: geometry.spillway (defaults near the thesis's Vattenfall model: Hd = 0.0956 m,
+P = 0.22 m, chute slope 0.8, q = 0.0496 / 0.77 m^2/s at the design head). The reservoir
+level z_c + He is held at the inlet (a level inlet: the crest decides the flow), the
+outlet holds the tailwater d_tail (Bélanger's sequent depth of the lossless toe flow).
+
+Metrics over the last `window` seconds (issue 4):
+
+* ``Q_crest`` against the WES crest rating q = C He^1.5 (C = 2.18 m^0.5/s at He = Hd on a
+  high crest), within 5 %; ``Q_toe`` and ``Q_down`` against the same rating, reported
+  (they equal Q_crest once the flow is steady);
+* ``d_toe`` (the supercritical depth at the chute toe) against the lossless energy
+  balance, reported; ``fr1`` there (> 1);
+* ``d2`` at the basin gauge against d_tail, reported;
+* ``jump_toe``: the jump-toe position along the basin against the momentum balance,
+  which puts it at the chute toe for Bélanger's tailwater; within 10 % of the basin
+  length.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from benchmarks.analytic import froude
+from benchmarks.metrics import Metric, flow_rate_mean, toe_position, toe_statistics
+from benchmarks.scenes.base import Scene, Series
+from benchmarks.scenes.params import Param, fail
+from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
+                               build_spillway_chute)
+
+RATING_TOLERANCE = 0.05
+JUMP_TOLERANCE = 0.10
+
+PARAMS = (
+    Param("hd", float, round(DEFAULT_HD, 6), "m", "design head Hd of the WES crest", lo=0.01, hi=10.0),
+    Param("head", float, 0.0, "m", "energy head He on the crest held at the inlet; 0: Hd", lo=0.0, hi=10.0),
+    Param("crest_height", float, DEFAULT_CREST_HEIGHT, "m", "crest above the reservoir floor P",
+          lo=0.01, hi=100.0),
+    Param("slope", float, DEFAULT_SLOPE, doc="chute slope S (V:H)", lo=0.1, hi=5.0),
+    Param("discharge_coefficient", float, DEFAULT_C, "m^0.5/s", "C of the crest rating q = C He^1.5",
+          lo=1.0, hi=3.0),
+    Param("end_time", float, 6.0, "s", "simulated time", lo=0.0, hi=1.0e4, lo_open=True),
+    Param("window", float, 2.0, "s", "the statistics are taken over the last window seconds",
+          lo=0.0, hi=1.0e4, lo_open=True),
+)
+
+
+class SpillwayChute(Scene):
+    name = "spillway-chute"
+    description = "2D ogee spillway: reservoir, WES crest, chute and stilling basin with a tailwater"
+    params = PARAMS
+    presets = {"vattenfall": {}}
+    default_preset = "vattenfall"
+    cells = {"ci": 3, "coarse": 5, "medium": 8, "fine": 12}  # particles / cells across d1
+
+    def check(self, p):
+        if p["window"] >= p["end_time"]:
+            fail("window", p["window"], f"< end_time = {p['end_time']:g} s")
+
+    def _derived(self, p) -> dict:
+        return self.build_geometry(p, None).parameters["derived"]
+
+    def reference_depth(self, p):
+        return self._derived(p)["tail_depth"]
+
+    def reference_length(self, p):
+        """Resolutions count particles / cells across the lossless toe depth d1."""
+        return self._derived(p)["d1_lossless"]
+
+    def reference_velocity(self, p):
+        """The fastest water: the lossless velocity at the chute toe, q / d1."""
+        d = self._derived(p)
+        return d["q_rating"] / d["d1_lossless"]
+
+    def solver_defaults(self, solver: str) -> dict:
+        return {"viscosity": "laminar_sps", "wall": "adami"} if solver == "sph" else {}
+
+    def build_geometry(self, p, out_dir: Path | None):
+        return build_spillway_chute(hd=p["hd"], head=p["head"] or None, crest_height=p["crest_height"],
+                                    slope=p["slope"], discharge_coefficient=p["discharge_coefficient"],
+                                    out_dir=out_dir)
+
+    def end_time(self, p):
+        return p["end_time"]
+
+    def output_interval(self, p):
+        return 0.05
+
+    def metrics(self, p, series: Series, dp: float) -> dict[str, Metric]:
+        d = self._derived(p)
+        t = series.t
+        t0 = t[-1] - p["window"]
+        late = t >= t0
+        q_rating = d["q_rating"]
+        out: dict[str, Metric] = {}
+        for name, tol in (("Q_crest", RATING_TOLERANCE), ("Q_toe", None), ("Q_down", None)):
+            qm = flow_rate_mean(t, series.columns[name], t0)
+            out[name] = Metric.against(name, qm, q_rating, "m2/s", tol, relative=True)
+        d_toe = float(np.mean(series.columns["d_toe"][late]))
+        out["d_toe"] = Metric.against("d_toe", d_toe, d["d1_lossless"], "m", None, relative=True)
+        fr1 = float(froude(out["Q_toe"].value / d_toe, d_toe)) if d_toe > 0 else float("nan")
+        out["fr1"] = Metric("fr1", fr1, 1.0, fr1 - 1.0, "-", None, bool(fr1 > 1.0))
+        d2 = float(np.mean(series.columns["d2"][late]))
+        out["d2"] = Metric.against("d2", d2, d["tail_depth"], "m", None, relative=True)
+        profile = series.profile("toe")
+        x = np.linspace(d["toe_x"], d["end_x"], profile.shape[1])
+        toe = toe_position(x, profile, 0.5 * (d["d1_lossless"] + d["tail_depth"]))
+        try:
+            stats = toe_statistics(t, toe, t0)
+            err = (stats.mean - d["toe_x"]) / d["basin_length"]
+            out["jump_toe"] = Metric("jump_toe", stats.mean, d["toe_x"], err, "m", JUMP_TOLERANCE,
+                                     bool(abs(err) <= JUMP_TOLERANCE))
+        except ValueError:
+            out["jump_toe"] = Metric("jump_toe", float("nan"), d["toe_x"], None, "m", JUMP_TOLERANCE, False)
+        return out
