@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.matrix import load_matrix
+from benchmarks.matrix import load, load_matrix
 from benchmarks.summary import read_summary
 from geometry.series import atomic_write, read_series
 
@@ -169,6 +169,8 @@ def write_stability_table(folder: Path, matrix: str = "stability") -> Path:
                  f"SPH density deviation < 1 %, no escaped or through-wall particles, energy growth "
                  f"<= 1 % of M0 g H; interFoam alpha.water within [0, 1] to {FOAM_ALPHA_SLACK:g}.")
     notes = float_precision_notes(folder, ids)
+    notes += [f"planned, not run here: {p.scene} ({p.preset or 'default preset'}) {p.solver}: {p.note}"
+              for p in load(matrix).planned]
     if notes:
         lines += [""] + [f"- {n}" for n in notes]
     md = folder / "stability.md"

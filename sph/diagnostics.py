@@ -78,7 +78,7 @@ class HealthCheck:
         if max_dev > self.limit:
             i = int(np.nonzero(fluid)[0][int(np.argmax(dev))])
             health.ok = False
-            health.cause = (f"density deviation {max_dev:.3g} exceeds the limit {self.limit:.3g} "
+            health.cause = (f"density deviation {max_dev:.4g} exceeds the limit {self.limit:.4g} "
                             f"at t = {t:.6g} s, particle {i} at {self._fmt(pos[:, i])}: the flow "
                             "is too compressible (raise c0 or lower the time step)")
             health.where = {"particle": i, "position": pos[:, i].tolist()}
