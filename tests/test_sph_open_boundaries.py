@@ -1,0 +1,112 @@
+"""Inlet/outlet buffer zones (sph.open_boundaries): geometry of the buffers and the
+conversions of the end-of-step pass, on small hand-made states."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sph.config import SolverConfig
+from sph.neighbours import make_grid
+from sph.open_boundaries import (DEPTH, FAR, INLET, NX, OUTLET, SPEED, Inlet, OpenBoundaryError,
+                                 Outlet, buffer_particles, hydrostatic_rho, make_open_boundaries,
+                                 spec_arrays)
+
+DP = 0.01
+LAYERS = 3
+CONFIG = SolverConfig(dp=DP, c0=20.0, open_boundaries=True)
+
+
+def inside_channel(p):
+    """The fluid occupies 0 <= x <= 1, 0 <= z <= 0.2."""
+    return 0.0 <= p[0] <= 1.0 and 0.0 <= p[1] <= 0.2
+
+
+def specs(level=None, out_speed=None):
+    inlet = Inlet((0.0, 0.04), (0.0, 0.0), speed=2.0, surface=0.04)  # fluid on the right
+    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level, speed=out_speed)
+    return spec_arrays([inlet], [outlet], DP, LAYERS, CONFIG.support, inside=inside_channel)
+
+
+def test_normals_point_into_the_fluid_at_inlets_and_out_of_it_at_outlets():
+    inl, out = specs()
+    np.testing.assert_allclose(inl[0, [NX, NX + 1]], [1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(out[0, [NX, NX + 1]], [1.0, 0.0], atol=1e-12)
+    assert inl[0, DEPTH] == pytest.approx(LAYERS * DP) and inl[0, SPEED] == 2.0
+
+
+def test_inlet_buffer_fills_the_band_behind_the_inlet_on_the_fluid_lattice():
+    inl, out = specs(level=0.1, out_speed=0.5)
+    pos, vel, rho, kind = buffer_particles(CONFIG, inl, (0.0, 0.0), DP, out)
+    inlet = kind == INLET
+    assert inlet.sum() == LAYERS * 4  # 3 layers x 4 rows across 0.04 m
+    np.testing.assert_allclose(np.unique(pos[0, inlet].round(6)), [-0.025, -0.015, -0.005])
+    np.testing.assert_allclose(np.unique(pos[1, inlet].round(6)), [0.005, 0.015, 0.025, 0.035])
+    np.testing.assert_allclose(vel[:, inlet], np.repeat([[2.0], [0.0]], inlet.sum(), axis=1))
+    np.testing.assert_allclose(rho[inlet], hydrostatic_rho(CONFIG, 0.04 - pos[1, inlet]))
+    held = kind == OUTLET  # the held tailwater column: below the level only, outflow 0.5 m/s
+    assert held.sum() == LAYERS * 10 and pos[1, held].max() < 0.1 and pos[0, held].min() > 1.0
+    np.testing.assert_allclose(vel[0, held], 0.5)
+
+
+def _state(points, kinds, capacity):
+    n = len(points)
+    pos = np.zeros((2, capacity))
+    pos[:, :n] = np.array(points, float).T
+    vel = np.zeros((2, capacity))
+    vel[0, :n] = 1.0
+    kind = np.zeros(capacity, np.int8)
+    kind[:n] = kinds
+    return dict(pos=pos, vel=vel, rho=np.full(capacity, 1000.0), mass=np.full(capacity, 0.1),
+                kind=kind, body=np.full(capacity, -1, np.int16), fluid=np.ones(capacity),
+                vel_m1=np.zeros((2, 0)), rho_m1=np.zeros(0), tau=np.zeros((3, 0)))
+
+
+def _run_pass(state, n, inl, out):
+    grid = make_grid(2, (-0.1, -0.1), (1.2, 0.3), CONFIG.support)
+    _, open_pass = make_open_boundaries(CONFIG, grid)
+    count = np.zeros(4, np.int64)
+    mass = np.zeros(2)
+    s = state
+    m, full = open_pass(n, s["pos"], s["vel"], s["rho"], s["mass"], s["kind"], s["body"], s["fluid"],
+                        s["vel_m1"], s["rho_m1"], s["tau"], inl, out, count, mass)
+    return m, full, count, mass
+
+
+def test_pass_converts_recycles_and_removes():
+    inl, out = specs()
+    # an inlet particle that crossed, one still behind, fluid past the free outlet, an
+    # outlet particle more than a band depth out
+    pts = [(0.001, 0.005), (-0.015, 0.005), (1.001, 0.05), (1.0 + LAYERS * DP + 0.001, 0.05)]
+    kinds = [INLET, INLET, 0, OUTLET]
+    s = _state(pts, kinds, capacity=8)
+    m, full, count, mass = _run_pass(s, 4, inl, out)
+    assert not full and m == 5
+    assert s["kind"][0] == 0 and s["kind"][1] == INLET  # crossed -> fluid; behind stays
+    np.testing.assert_allclose(s["pos"][:, 4], [0.001 - LAYERS * DP, 0.005])  # its replacement
+    assert s["kind"][4] == INLET and s["vel"][0, 4] == 1.0
+    assert s["kind"][2] == OUTLET  # fluid past the outlet becomes an outlet particle
+    assert s["pos"][0, 3] == FAR  # removed
+    assert list(count) == [1, 1, 1, 1] and mass.tolist() == [0.1, 0.1]
+
+
+def test_pass_reports_full_arrays_instead_of_writing_past_them():
+    inl, out = specs()
+    s = _state([(0.001, 0.005)], [INLET], capacity=1)
+    m, full, count, _ = _run_pass(s, 1, inl, out)
+    assert full and m == 1 and s["kind"][0] == INLET and count[0] == 0
+
+
+def test_held_outlet_removes_arriving_fluid_and_recycles_its_column():
+    inl, out = specs(level=0.1, out_speed=0.5)
+    pts = [(1.001, 0.05), (1.0 + LAYERS * DP + 0.002, 0.05)]
+    s = _state(pts, [0, OUTLET], capacity=4)
+    m, full, count, _ = _run_pass(s, 2, inl, out)
+    assert s["pos"][0, 0] == FAR and count[1] == 1  # arriving fluid leaves the domain
+    assert s["pos"][0, 1] == pytest.approx(1.002)  # column particle back one band depth
+    assert s["vel"][0, 1] == 0.5
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
+def test_bad_inlet_speed_is_refused(bad):
+    with pytest.raises(OpenBoundaryError, match="inlet speed"):
+        spec_arrays([Inlet((0, 0.04), (0, 0), speed=bad, surface=0.04)], [], DP, LAYERS, 0.03)
