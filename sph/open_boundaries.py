@@ -10,9 +10,13 @@ prescribed velocity U n and the hydrostatic density of a free surface at z_s,
 They move with that velocity and take no forces, but count as fluid neighbours (they
 give the fluid near the inlet full kernel support and the prescribed state). A *level*
 inlet (a reservoir held at z_s, e.g. the tank behind a gate or a spillway's reservoir)
-prescribes only the hydrostatic density: its speed is, every step, the mean normal
-velocity max(<v . n>, 0) of the fluid within one kernel support downstream of the
-segment, so the flow rate is whatever the downstream control (gate, crest) passes. When one
+prescribes the level, not the flow: every step its speed is the radiation condition
+    U = max(<v . n> + sqrt(g / H) (H - d), 0)
+with <v . n> and d the mean normal velocity and the depth (mass / (rho0 band)) of the
+fluid within one kernel support downstream, H = z_s - z_foot the held depth, so the
+inflow follows the fluid and rises while the reservoir is below its level: the flow
+rate is whatever the downstream control (gate, crest) passes at that level. (Following
+the fluid alone let the Vattenfall reservoir drain from 0.316 to 0.230 m in 3 s.) When one
 crosses the segment, (x - p0) . n >= 0, it becomes fluid, and a new buffer particle is
 placed one band depth upstream, x - layers dp n, with the same state: the inflow is
 U n over the segment, mass flux rho U L per unit width.
@@ -27,13 +31,16 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
 * a held tailwater level z_out (as DualSPHysics's fixed-zsurf outlets): the band behind
   the segment is kept filled with outlet buffer particles on the lattice up to z_out,
   with the hydrostatic density of that level, so the fluid sees a full tailwater column
-  however the flow arrives. They all move out at the prescribed outflow velocity
-  u_out = q / z_out (or, without one, at the mean normal velocity of the fluid within
-  one kernel support upstream, >= 0) and re-enter the band one band depth back when
-  they leave it; fluid that crosses the segment is removed. The prescribed velocity is
-  what holds the level: the fluid next to the column is dragged to u_out, so the
-  outflow is about u_out d_local, more than q while the tailwater is above z_out and
-  less below it, and the inflow q brings it back to z_out. (Measured on case 5: letting
+  however the flow arrives. They all move out at the velocity of Flather's (1976)
+  radiation condition for the prescribed flow q,
+      u_out = q / z_out + sqrt(g / z_out) (d - z_out),     d = M_band / (rho0 band),
+  d the fluid depth in the band one kernel support upstream (its mass per unit width
+  over rho0 and the band's width): the outflow holds q at the level z_out, rises while
+  the tailwater is above it and falls below it, and lets long waves (the surges a jump
+  sheds) leave instead of reflecting them back at the jump. (Without q, the column
+  moves at the mean normal velocity of the fluid in that band, >= 0.) Column particles
+  re-enter the band one band depth back when they leave it; fluid that crosses the
+  segment is removed. (Measured on case 5: letting
   the arriving fluid become the outlet drained the tailwater from 0.187 to 0.158 m in
   3.5 s; a column moving with the fluid's own velocity drained it to 0.162 m, because
   the roller's WCSPH pressure runs a few hundred Pa above hydrostatic and pushes the
@@ -65,8 +72,8 @@ FAR = 1.0e30  # a removed particle is moved here: outside every grid
 NO_LEVEL = -1.0e30
 
 # columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets)
-P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND = range(12)
-N_COLUMNS = 12
+P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, U_NOW = range(13)
+N_COLUMNS = 13
 
 
 class OpenBoundaryError(ValueError):
@@ -127,7 +134,7 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
                                     "(or None for a level inlet)")
         p0, t, n, length = _frame(b.p0, b.p1, inside, "inlet")
         inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp,
-                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band]
+                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band, 0.0]
     out = np.zeros((len(outlets), N_COLUMNS))
     for k, b in enumerate(outlets):
         p0, t, n, length = _frame(b.p0, b.p1, inside, "outlet")
@@ -136,7 +143,8 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
         if b.speed is not None and not (math.isfinite(b.speed) and b.speed > 0.0):
             raise OpenBoundaryError(f"outlet speed={b.speed!r} is not allowed: a finite number > 0 or None")
         out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp,
-                  0.0 if b.speed is None else b.speed, level, mode, band]
+                  0.0 if b.speed is None else b.speed, level, mode, band,
+                  0.0 if b.speed is None else b.speed]
     return inl, out
 
 
@@ -244,13 +252,19 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 vel[1, i] = uz / wsum
                 rho[i] = rs / wsum
 
+    sqrt_g = math.sqrt(config.gravity)
+    inv_rho0 = 1.0 / config.rho0
+
     @numba.njit
-    def level_speeds(n, pos, vel, kind, inlets, side):
-        """Level inlets (side 1) / outlets (side -1): speed = max(mean velocity of the
-        fluid in the band along the spec's normal, 0); the band lies on the fluid side."""
+    def level_speeds(n, pos, vel, kind, mass, inlets, side):
+        """Level inlets (side 1) / follow-the-fluid outlets (side -1): the mean normal
+        velocity u_f of the fluid in the band (one support on the fluid side) plus, for
+        an inlet, the level correction sqrt(g / H) (H - d) of a radiation condition
+        (H: the held depth over the segment's foot, d: the band's depth), >= 0."""
         nin = inlets.shape[0]
         acc = np.zeros(nin)
         cnt = np.zeros(nin)
+        band_mass = np.zeros(nin)
         for i in range(n):
             if kind[i] != FLUID:
                 continue
@@ -262,11 +276,42 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 normal = side * (rx * inlets[b, NX] + rz * inlets[b, NZ])
                 along = rx * inlets[b, TX] + rz * inlets[b, TZ]
                 if 0.0 <= normal <= inlets[b, BAND] and 0.0 <= along <= inlets[b, LENGTH]:
-                    acc[b] += vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ]
+                    acc[b] += side * (vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ])
                     cnt[b] += 1.0
+                    band_mass[b] += mass[i]
         for b in range(nin):
-            if inlets[b, LEVEL_MODE] == 1.0 and cnt[b] > 0.0:
-                inlets[b, SPEED] = max(acc[b] / cnt[b], 0.0)
+            if inlets[b, LEVEL_MODE] != 1.0:
+                continue
+            u = acc[b] / cnt[b] if cnt[b] > 0.0 else 0.0
+            if side > 0.0:
+                foot = min(inlets[b, P0Z], inlets[b, P0Z] + inlets[b, LENGTH] * inlets[b, TZ])
+                held = max(inlets[b, SURFACE] - foot, 1.0e-12)
+                depth = band_mass[b] * inv_rho0 / inlets[b, BAND]
+                u += sqrt_g / math.sqrt(held) * (held - depth)
+            inlets[b, SPEED] = max(u, 0.0)
+
+    @numba.njit
+    def flather_speeds(n, pos, mass, kind, outlets):
+        """Held outlets with a prescribed flow: u_out = u0 + sqrt(g / z_out) (d - z_out)."""
+        nout = outlets.shape[0]
+        band_mass = np.zeros(nout)
+        for i in range(n):
+            if kind[i] != FLUID:
+                continue
+            for b in range(nout):
+                if outlets[b, LEVEL_MODE] != 2.0:
+                    continue
+                rx = pos[0, i] - outlets[b, P0X]
+                rz = pos[1, i] - outlets[b, P0Z]
+                normal = -(rx * outlets[b, NX] + rz * outlets[b, NZ])
+                along = rx * outlets[b, TX] + rz * outlets[b, TZ]
+                if 0.0 <= normal <= outlets[b, BAND] and 0.0 <= along <= outlets[b, LENGTH]:
+                    band_mass[b] += mass[i]
+        for b in range(nout):
+            if outlets[b, LEVEL_MODE] == 2.0:
+                level = outlets[b, SURFACE]
+                depth = band_mass[b] * inv_rho0 / outlets[b, BAND]
+                outlets[b, U_NOW] = max(outlets[b, SPEED] + sqrt_g / math.sqrt(level) * (depth - level), 0.0)
 
     @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
@@ -278,12 +323,16 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         for b in range(inlets.shape[0]):
             level_inlets = level_inlets or inlets[b, LEVEL_MODE] != 0.0
         if level_inlets:
-            level_speeds(n, pos, vel, kind, inlets, 1.0)
+            level_speeds(n, pos, vel, kind, mass, inlets, 1.0)
         level_outlets = False
+        flather = False
         for b in range(outlets.shape[0]):
             level_outlets = level_outlets or outlets[b, LEVEL_MODE] == 1.0
+            flather = flather or outlets[b, LEVEL_MODE] == 2.0
         if level_outlets:
-            level_speeds(n, pos, vel, kind, outlets, -1.0)
+            level_speeds(n, pos, vel, kind, mass, outlets, -1.0)
+        if flather:
+            flather_speeds(n, pos, mass, kind, outlets)
         for i in range(n):
             k = kind[i]
             if k == INLET:
@@ -340,8 +389,9 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                         continue
                     held = outlets[b, LEVEL_MODE] != 0.0
                     if held and k == OUTLET:
-                        vel[0, i] = outlets[b, SPEED] * outlets[b, NX]
-                        vel[1, i] = outlets[b, SPEED] * outlets[b, NZ]
+                        u = outlets[b, U_NOW] if outlets[b, LEVEL_MODE] == 2.0 else outlets[b, SPEED]
+                        vel[0, i] = u * outlets[b, NX]
+                        vel[1, i] = u * outlets[b, NZ]
                         if normal > outlets[b, DEPTH]:  # re-enter the band one depth back
                             pos[0, i] -= outlets[b, DEPTH] * outlets[b, NX]
                             pos[1, i] -= outlets[b, DEPTH] * outlets[b, NZ]
@@ -401,3 +451,35 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
                                   out_speed))
     velocity = tuple((name, (float(v), 0.0)) for name, v in (derived.get("initial_velocity") or {}).items())
     return tuple(inlets), tuple(outlets), velocity
+
+
+def buffer_floor(specs, origin, dp: float, wall_layers: int, touches_wall) -> np.ndarray:
+    """Fixed-wall lattice points (2, k) under the buffers: for every inlet / outlet
+    segment whose lower end touches a wall (`touches_wall(point)`), the wall continued
+    below the buffer band (wall_layers rows past that end, one band depth plus a spacing
+    behind the segment). Without them the fluid in the corner between the bed and an
+    inlet slips under the buffer and falls out of the domain (measured on the spillway's
+    reservoir)."""
+    x_ref, z_ref = origin
+    out = [np.zeros((2, 0))]
+    for s in specs:
+        p0 = s[[P0X, P0Z]]
+        t = s[[TX, TZ]]
+        n = s[[NX, NZ]]
+        p1 = p0 + s[LENGTH] * t
+        foot, down = (p0, -t) if p0[1] <= p1[1] else (p1, t)
+        if not touches_wall(foot):
+            continue
+        behind_dir = -n if s[LEVEL_MODE] >= 0 else n
+        corners = np.array([foot, foot + wall_layers * dp * down, foot + (s[DEPTH] + dp) * behind_dir,
+                            foot + wall_layers * dp * down + (s[DEPTH] + dp) * behind_dir])
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
+        i = np.arange(math.floor((lo[0] - x_ref) / dp) - 1, math.ceil((hi[0] - x_ref) / dp) + 1)
+        k = np.arange(math.floor((lo[1] - z_ref) / dp) - 1, math.ceil((hi[1] - z_ref) / dp) + 1)
+        x, z = np.meshgrid(x_ref + (i + 0.5) * dp, z_ref + (k + 0.5) * dp, indexing="ij")
+        rel = np.stack([x.ravel() - foot[0], z.ravel() - foot[1]])
+        past = down @ rel
+        behind = behind_dir @ rel
+        keep = (past > 0.0) & (past <= wall_layers * dp) & (behind > 0.0) & (behind <= s[DEPTH] + dp)
+        out.append(rel[:, keep] + foot[:, None])
+    return np.concatenate(out, axis=1)

@@ -40,7 +40,8 @@ from sph.energy import EnergyMonitor, MonitorLog
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
-from sph.open_boundaries import Inlet, Outlet, buffer_particles, from_geometry, spec_arrays
+from sph.open_boundaries import (Inlet, Outlet, buffer_floor, buffer_particles, from_geometry,
+                                 spec_arrays)
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, make_step
@@ -169,6 +170,12 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     if open_specs is not None:
         bpos, bvel, brho, bkind = buffer_particles(config, open_specs[0], particles.origin, config.dp,
                                                    open_specs[1])
+        floor = _new_points(buffer_floor(list(open_specs[0]) + list(open_specs[1]), particles.origin,
+                                         config.dp, WALL_LAYERS, _touches_wall(geometry)), pos, config.dp)
+        bpos = np.concatenate([bpos, floor], axis=1)
+        bvel = np.concatenate([bvel, np.zeros_like(floor)], axis=1)
+        brho = np.concatenate([brho, np.full(floor.shape[1], config.rho0)])
+        bkind = np.concatenate([bkind, np.full(floor.shape[1], ParticleKind.FIXED_WALL, np.int8)])
         pos = np.concatenate([pos, bpos], axis=1)
         vel = np.concatenate([vel, bvel], axis=1)
         rho = np.concatenate([rho, brho])
@@ -327,6 +334,24 @@ def _open_specs(geometry: SceneGeometry, config: SolverConfig, options: RunOptio
     layers = int(math.ceil(config.support / config.dp - 1e-9))
     return spec_arrays(options.inlets, options.outlets, config.dp, layers, config.support,
                        inside=lambda p: bool(container.contains_point(p)))
+
+
+def _touches_wall(geometry: SceneGeometry):
+    """point -> whether a WALL polyline has a vertex there (within 1e-9 m)."""
+    ends = [np.asarray(b.points, float) for b in geometry.boundaries_of(BoundaryKind.WALL)]
+    pts = np.concatenate(ends) if ends else np.zeros((0, 2))
+    return lambda p: bool(pts.size and np.min(np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])) < 1e-9)
+
+
+def _new_points(points: np.ndarray, existing: np.ndarray, dp: float) -> np.ndarray:
+    """The points of `points` (2, k) not already taken by a particle: at t = 0 every
+    particle sits on the one lattice, so half-spacing keys identify them."""
+    def keys(a):
+        return map(tuple, np.round(a.T / (0.5 * dp)).astype(np.int64))
+
+    have = set(keys(existing))
+    keep = np.array([k not in have for k in keys(points)], dtype=bool)
+    return points[:, keep] if points.shape[1] else points
 
 
 def _net_open_inflow(state) -> int:

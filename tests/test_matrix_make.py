@@ -30,10 +30,12 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
     ids = [r.id for r in m.runs]
     assert ids == ["hydrostatic-tank-sph-ci", "dam-break-martin-moyce-sph-ci", "dam-break-lobovsky-sph-ci",
                    "dam-break-janosi-sph-ci", "hydrostatic-tank-openfoam-ci",
-                   "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci"]
+                   "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci",
+                   "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
+                   "spillway-chute-vattenfall-sph-ci"]
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
     assert ("dam-break", "janosi", "openfoam") in planned
-    assert {("hydraulic-jump", None, "sph"), ("spillway-chute", None, "openfoam")} <= planned
+    assert ("spillway-chute", None, "openfoam") in planned
 
 
 def test_full_matrix_covers_every_preset_resolution_and_solver():

@@ -96,14 +96,19 @@ def test_pass_reports_full_arrays_instead_of_writing_past_them():
     assert full and m == 1 and s["kind"][0] == INLET and count[0] == 0
 
 
-def test_held_outlet_removes_arriving_fluid_and_recycles_its_column():
-    inl, out = specs(level=0.1, out_speed=0.5)
-    pts = [(1.001, 0.05), (1.0 + LAYERS * DP + 0.002, 0.05)]
-    s = _state(pts, [0, OUTLET], capacity=4)
-    m, full, count, _ = _run_pass(s, 2, inl, out)
+@pytest.mark.parametrize("depth_factor", [1.0, 2.0, 0.2])
+def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor):
+    level, u0 = 0.1, 0.5
+    inl, out = specs(level=level, out_speed=u0)
+    # fluid in the band upstream of the outlet whose mass makes the depth depth_factor * level
+    pts = [(1.001, 0.05), (1.0 + LAYERS * DP + 0.002, 0.05), (0.99, 0.05)]
+    s = _state(pts, [0, OUTLET, 0], capacity=4)
+    s["mass"][2] = 1000.0 * CONFIG.support * level * depth_factor
+    m, full, count, _ = _run_pass(s, 3, inl, out)
     assert s["pos"][0, 0] == FAR and count[1] == 1  # arriving fluid leaves the domain
     assert s["pos"][0, 1] == pytest.approx(1.002)  # column particle back one band depth
-    assert s["vel"][0, 1] == 0.5
+    flather = max(u0 + np.sqrt(9.81 / level) * (depth_factor - 1.0) * level, 0.0)
+    assert s["vel"][0, 1] == pytest.approx(flather)
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])

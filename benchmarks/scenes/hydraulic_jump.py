@@ -23,7 +23,9 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   experiment's d2 within 3 % (case presets); ``d2_vs_belanger`` reported;
 * ``A_d2``, ``P_d2``: Crespo et al.'s agreement statistics of the d2 series against
   Bélanger's d2 (from the model's own d1 and Fr1): A >= 0.98 (|A - 1| <= 0.02), P <= 0.03;
-* ``fr1`` (> 1) from the d1 gauge and Q_up, ``fr2`` (< 1) from the d2 gauge and Q_down;
+* ``d1_at_toe``: the supercritical depth where the roller begins (`jet_depth_at_toe`)
+  against the measured d1, reported; ``fr1`` (> 1) from it and Q_up, ``fr2`` (< 1) from the d2
+  gauge and Q_down;
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
 * ``roller_length`` against Hager's correlation, reported; ``quasi_steady_time``: when
   the toe settled within 5 % of the toe distance of its final mean, reported.
@@ -153,7 +155,7 @@ class HydraulicJump(Scene):
 
     # metrics -------------------------------------------------------------------------
     def metrics(self, p, series: Series, dp: float) -> dict[str, Metric]:
-        d1_in, v1_in, q = self.flow(p)
+        q = self.flow(p)[2]
         t = series.t
         t0 = t[-1] - p["window"]
         late = t >= t0
@@ -162,34 +164,56 @@ class HydraulicJump(Scene):
         for name in ("Q_up", "Q_down"):
             qm = flow_rate_mean(t, series.columns[name], t0)
             out[name] = Metric.against(name, qm, q, "m2/s", FLOW_TOLERANCE, relative=True)
-        d1m = float(np.mean(series.columns["d1"][late]))
+        d1_in = self.flow(p)[0]  # the toe depth of the case (or d1)
         d2_series = series.columns["d2"][late]
         d2m = float(np.mean(d2_series))
         if c is not None:
             out["d2"] = Metric.against("d2", d2m, c.d2, "m", DEPTH_TOLERANCE, relative=True)
-        fr1 = froude(out["Q_up"].value / d1m, d1m)
-        d2_bel = float(belanger_d2(d1m, fr1))
-        out["d2_vs_belanger"] = Metric.against("d2_vs_belanger", d2m, d2_bel, "m", None, relative=True)
-        a, pp = ap_statistics(d2_series, d2_bel)
-        out["A_d2"] = Metric("A_d2", a, 1.0, a - 1.0, "-", A_TOLERANCE, bool(a >= 1.0 - A_TOLERANCE))
-        out["P_d2"] = Metric("P_d2", pp, 0.0, pp, "-", P_TOLERANCE, bool(pp <= P_TOLERANCE))
-        fr2 = froude(out["Q_down"].value / d2m, d2m)
-        out["fr1"] = Metric("fr1", float(fr1), 1.0, float(fr1) - 1.0, "-", None, bool(fr1 > 1.0))
-        out["fr2"] = Metric("fr2", float(fr2), 1.0, float(fr2) - 1.0, "-", None, bool(fr2 < 1.0))
         profile = series.profile("toe")
         length = self.build_geometry(p, None).parameters["derived"]["channel_length"]
         x = np.linspace(0.0, length, profile.shape[1])  # the toe profile spans the channel
         toe = toe_position(x, profile, 0.5 * (d1_in + self.tailwater(p)))
         stats = toe_statistics(t, toe, t0)
+        mean_profile = np.mean(profile[late], axis=0)
+        d1m = jet_depth_at_toe(x, mean_profile, stats.mean)
+        out["d1_at_toe"] = Metric.against("d1_at_toe", d1m, d1_in, "m", None, relative=True)
+        fr1 = float(froude(out["Q_up"].value / d1m, d1m))
+        d2_bel = float(belanger_d2(d1m, fr1))
+        out["d2_vs_belanger"] = Metric.against("d2_vs_belanger", d2m, d2_bel, "m", None, relative=True)
+        a, pp = ap_statistics(d2_series, d2_bel)
+        out["A_d2"] = Metric("A_d2", a, 1.0, a - 1.0, "-", A_TOLERANCE, bool(a >= 1.0 - A_TOLERANCE))
+        out["P_d2"] = Metric("P_d2", pp, 0.0, pp, "-", P_TOLERANCE, bool(pp <= P_TOLERANCE))
+        fr2 = float(froude(out["Q_down"].value / d2m, d2m))
+        out["fr1"] = Metric("fr1", fr1, 1.0, fr1 - 1.0, "-", None, bool(fr1 > 1.0))
+        out["fr2"] = Metric("fr2", fr2, 1.0, fr2 - 1.0, "-", None, bool(fr2 < 1.0))
         xt = p["toe_distance"]
         out["toe_mean"] = Metric.against("toe_mean", stats.mean, xt, "m", TOE_TOLERANCE, relative=True)
         out["toe_std"] = Metric("toe_std", stats.std, None, None, "m")
         out["toe_drift"] = Metric("toe_drift", stats.drift, None, None, "m/s")
-        end = roller_end(x, np.mean(profile[late], axis=0), stats.mean, d2m)
-        lr_ref = float(hager_roller_length(d1m, fr1))
-        out["roller_length"] = Metric.against("roller_length", end - stats.mean, lr_ref, "m", None,
-                                              relative=True)
+        end = roller_end(x, mean_profile, stats.mean, d2m)
+        try:
+            lr_ref = float(hager_roller_length(d1m, fr1))
+        except ValueError:  # Fr1 outside Hager's 2-16
+            lr_ref = float("nan")
+        out["roller_length"] = Metric("roller_length", end - stats.mean, lr_ref,
+                                      (end - stats.mean - lr_ref) / lr_ref if lr_ref > 0 else None, "m")
         out["quasi_steady_time"] = Metric("quasi_steady_time",
                                           quasi_steady_time(t, toe, stats.mean, STEADY_BAND * xt),
                                           None, None, "s")
         return out
+
+
+def jet_depth_at_toe(x, mean_profile, toe_mean: float, rise: float = 1.25) -> float:
+    """The supercritical depth just upstream of the roller [m]: walking downstream from
+    half the toe distance on the time-mean depth profile, the last station before the
+    depth first exceeds `rise` times the jet depth there. (The toe itself is where the
+    profile crosses (d1 + d2) / 2, inside the roller's front, so a fixed gauge or a
+    fixed distance upstream of it reads the roller half of the time.)"""
+    x = np.asarray(x, float)
+    m = np.asarray(mean_profile, float)
+    x_mid = 0.5 * toe_mean
+    jet = float(np.interp(x_mid, x, m))
+    rising = np.nonzero((x >= x_mid) & (m > rise * jet))[0]
+    if rising.size == 0 or rising[0] == 0:
+        return float("nan")
+    return float(m[rising[0] - 1])
