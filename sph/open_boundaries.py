@@ -31,16 +31,17 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
 * a held tailwater level z_out (as DualSPHysics's fixed-zsurf outlets): the band behind
   the segment is kept filled with outlet buffer particles on the lattice up to z_out,
   with the hydrostatic density of that level, so the fluid sees a full tailwater column
-  however the flow arrives. They all move out at the velocity of Flather's (1976)
-  radiation condition for the prescribed flow q,
-      u_out = q / z_out + sqrt(g / z_out) (d - z_out),     d = M_band / (rho0 band),
-  d the fluid depth in the band one kernel support upstream (its mass per unit width
-  over rho0 and the band's width): the outflow holds q at the level z_out, rises while
-  the tailwater is above it and falls below it, and lets long waves (the surges a jump
-  sheds) leave instead of reflecting them back at the jump. (Without q, the column
-  moves at the mean normal velocity of the fluid in that band, >= 0.) Column particles
-  re-enter the band one band depth back when they leave it; fluid that crosses the
-  segment is removed. (Measured on case 5: letting
+  however the flow arrives. They all move out at the velocity of a radiation condition
+  (Flather 1976) anchored on the level,
+      u_out = max(u_f + sqrt(g / H) (d - H), 0),     d = M_band / (rho0 band),
+  u_f and d the mean normal velocity and the depth of the fluid in the band one kernel
+  support upstream (its mass per unit width over rho0 and the band's width), H the held
+  depth over the segment's foot: the column moves with the fluid (no wall for a surge to
+  slam into), faster while the tailwater is above its level and slower below it, so in
+  a steady state d = H. Column particles re-enter the band one band depth back when
+  they leave it; fluid that crosses the segment is removed. (A column at a prescribed
+  u_out = q / H held the jump's tailwater too, but the spillway's first surge slammed
+  into it: density deviation 13 % at the outlet's foot at 1.3 s. Measured on case 5: letting
   the arriving fluid become the outlet drained the tailwater from 0.187 to 0.158 m in
   3.5 s; a column moving with the fluid's own velocity drained it to 0.162 m, because
   the roller's WCSPH pressure runs a few hundred Pa above hydrostatic and pushes the
@@ -72,8 +73,8 @@ FAR = 1.0e30  # a removed particle is moved here: outside every grid
 NO_LEVEL = -1.0e30
 
 # columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets)
-P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, U_NOW = range(13)
-N_COLUMNS = 13
+P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND = range(12)
+N_COLUMNS = 12
 
 
 class OpenBoundaryError(ValueError):
@@ -95,13 +96,11 @@ class Inlet:
 @dataclass(frozen=True)
 class Outlet:
     """Outflow through the straight segment q0-q1; `level` [m] holds a tailwater column of
-    that height (None: free outflow, the fluid's state extrapolated); `speed` [m/s] the
-    held column's outflow velocity (None: the fluid's mean normal velocity)."""
+    that height (None: free outflow, the fluid's state extrapolated)."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
     level: float | None = None
-    speed: float | None = None
 
 
 def _frame(p0, p1, inside, name: str):
@@ -134,17 +133,13 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
                                     "(or None for a level inlet)")
         p0, t, n, length = _frame(b.p0, b.p1, inside, "inlet")
         inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp,
-                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band, 0.0]
+                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band]
     out = np.zeros((len(outlets), N_COLUMNS))
     for k, b in enumerate(outlets):
         p0, t, n, length = _frame(b.p0, b.p1, inside, "outlet")
         level = NO_LEVEL if b.level is None else float(b.level)
-        mode = 0.0 if b.level is None else (1.0 if b.speed is None else 2.0)  # 2: fixed u_out
-        if b.speed is not None and not (math.isfinite(b.speed) and b.speed > 0.0):
-            raise OpenBoundaryError(f"outlet speed={b.speed!r} is not allowed: a finite number > 0 or None")
-        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp,
-                  0.0 if b.speed is None else b.speed, level, mode, band,
-                  0.0 if b.speed is None else b.speed]
+        mode = 0.0 if b.level is None else 1.0
+        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp, 0.0, level, mode, band]
     return inl, out
 
 
@@ -257,10 +252,11 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
 
     @numba.njit
     def level_speeds(n, pos, vel, kind, mass, inlets, side):
-        """Level inlets (side 1) / follow-the-fluid outlets (side -1): the mean normal
-        velocity u_f of the fluid in the band (one support on the fluid side) plus, for
-        an inlet, the level correction sqrt(g / H) (H - d) of a radiation condition
-        (H: the held depth over the segment's foot, d: the band's depth), >= 0."""
+        """Level inlets (side 1) and held-tailwater outlets (side -1): the mean normal
+        velocity u_f of the fluid in the band (one support on the fluid side) plus the
+        level correction of a radiation condition, sqrt(g / H) (H - d) into an inlet and
+        sqrt(g / H) (d - H) out of an outlet (H: the held depth over the segment's foot,
+        d: the band's depth), >= 0."""
         nin = inlets.shape[0]
         acc = np.zeros(nin)
         cnt = np.zeros(nin)
@@ -275,43 +271,20 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 rz = pos[1, i] - inlets[b, P0Z]
                 normal = side * (rx * inlets[b, NX] + rz * inlets[b, NZ])
                 along = rx * inlets[b, TX] + rz * inlets[b, TZ]
-                if 0.0 <= normal <= inlets[b, BAND] and 0.0 <= along <= inlets[b, LENGTH]:
-                    acc[b] += side * (vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ])
+                # the band runs past the segment's ends, so water above a held level counts
+                if 0.0 <= normal <= inlets[b, BAND] and -inlets[b, BAND] <= along <= inlets[b, LENGTH] + inlets[b, BAND]:
+                    acc[b] += vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ]
                     cnt[b] += 1.0
                     band_mass[b] += mass[i]
         for b in range(nin):
             if inlets[b, LEVEL_MODE] != 1.0:
                 continue
             u = acc[b] / cnt[b] if cnt[b] > 0.0 else 0.0
-            if side > 0.0:
-                foot = min(inlets[b, P0Z], inlets[b, P0Z] + inlets[b, LENGTH] * inlets[b, TZ])
-                held = max(inlets[b, SURFACE] - foot, 1.0e-12)
-                depth = band_mass[b] * inv_rho0 / inlets[b, BAND]
-                u += sqrt_g / math.sqrt(held) * (held - depth)
+            foot = min(inlets[b, P0Z], inlets[b, P0Z] + inlets[b, LENGTH] * inlets[b, TZ])
+            held = max(inlets[b, SURFACE] - foot, 1.0e-12)
+            depth = band_mass[b] * inv_rho0 / inlets[b, BAND]
+            u += side * sqrt_g / math.sqrt(held) * (held - depth)
             inlets[b, SPEED] = max(u, 0.0)
-
-    @numba.njit
-    def flather_speeds(n, pos, mass, kind, outlets):
-        """Held outlets with a prescribed flow: u_out = u0 + sqrt(g / z_out) (d - z_out)."""
-        nout = outlets.shape[0]
-        band_mass = np.zeros(nout)
-        for i in range(n):
-            if kind[i] != FLUID:
-                continue
-            for b in range(nout):
-                if outlets[b, LEVEL_MODE] != 2.0:
-                    continue
-                rx = pos[0, i] - outlets[b, P0X]
-                rz = pos[1, i] - outlets[b, P0Z]
-                normal = -(rx * outlets[b, NX] + rz * outlets[b, NZ])
-                along = rx * outlets[b, TX] + rz * outlets[b, TZ]
-                if 0.0 <= normal <= outlets[b, BAND] and 0.0 <= along <= outlets[b, LENGTH]:
-                    band_mass[b] += mass[i]
-        for b in range(nout):
-            if outlets[b, LEVEL_MODE] == 2.0:
-                level = outlets[b, SURFACE]
-                depth = band_mass[b] * inv_rho0 / outlets[b, BAND]
-                outlets[b, U_NOW] = max(outlets[b, SPEED] + sqrt_g / math.sqrt(level) * (depth - level), 0.0)
 
     @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
@@ -325,14 +298,10 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         if level_inlets:
             level_speeds(n, pos, vel, kind, mass, inlets, 1.0)
         level_outlets = False
-        flather = False
         for b in range(outlets.shape[0]):
             level_outlets = level_outlets or outlets[b, LEVEL_MODE] == 1.0
-            flather = flather or outlets[b, LEVEL_MODE] == 2.0
         if level_outlets:
             level_speeds(n, pos, vel, kind, mass, outlets, -1.0)
-        if flather:
-            flather_speeds(n, pos, mass, kind, outlets)
         for i in range(n):
             k = kind[i]
             if k == INLET:
@@ -389,9 +358,8 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                         continue
                     held = outlets[b, LEVEL_MODE] != 0.0
                     if held and k == OUTLET:
-                        u = outlets[b, U_NOW] if outlets[b, LEVEL_MODE] == 2.0 else outlets[b, SPEED]
-                        vel[0, i] = u * outlets[b, NX]
-                        vel[1, i] = u * outlets[b, NZ]
+                        vel[0, i] = outlets[b, SPEED] * outlets[b, NX]
+                        vel[1, i] = outlets[b, SPEED] * outlets[b, NZ]
                         if normal > outlets[b, DEPTH]:  # re-enter the band one depth back
                             pos[0, i] -= outlets[b, DEPTH] * outlets[b, NX]
                             pos[1, i] -= outlets[b, DEPTH] * outlets[b, NZ]
@@ -421,8 +389,7 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
     ``parameters["derived"]`` as `geometry.hydraulic_jump` (and the OpenFOAM case, see
     foam_cases.case.open_boundaries) read it: ``inlet = {"kind": "velocity", "depth": d1,
     "velocity": v1}`` or ``{"kind": "level", "level": H, "velocity": q / H}``,
-    ``outlet_level`` (None: extrapolated outflow), the flow ``q`` (or ``q_rating``) that
-    sets a held outlet's velocity q / level, and ``initial_velocity = {region: vx}``.
+    ``outlet_level`` (None: extrapolated outflow) and ``initial_velocity = {region: vx}``.
     """
     from geometry.model import BoundaryKind  # noqa: PLC0415
 
@@ -442,13 +409,10 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
             for a, c in zip(pts[:-1], pts[1:]):
                 inlets.append(Inlet(tuple(a), tuple(c), speed, surface))
     level = derived.get("outlet_level")
-    q = derived.get("q", derived.get("q_rating"))  # the scene's flow per unit width
-    out_speed = None if (level is None or not q) else float(q) / float(level)
     for b in geometry.boundaries_of(BoundaryKind.OUTLET):
         pts = np.asarray(b.points, float)
         for a, c in zip(pts[:-1], pts[1:]):
-            outlets.append(Outlet(tuple(a), tuple(c), None if level is None else float(level),
-                                  out_speed))
+            outlets.append(Outlet(tuple(a), tuple(c), None if level is None else float(level)))
     velocity = tuple((name, (float(v), 0.0)) for name, v in (derived.get("initial_velocity") or {}).items())
     return tuple(inlets), tuple(outlets), velocity
 

@@ -141,4 +141,4 @@ def grow_state(state: ParticleState, n: int, capacity: int) -> None:
 ONE_D = frozenset({"rho0", "rho_m1", "rho_filtered", "ob_mass"})
 _EMPTY_1D = np.zeros(0, np.float64)
 _EMPTY_ROWS = np.zeros((4, 0), np.float64)
-_EMPTY = {"inlets": np.zeros((0, 13)), "outlets": np.zeros((0, 13)), "ob_count": np.zeros(0, np.int64)}
+_EMPTY = {"inlets": np.zeros((0, 12)), "outlets": np.zeros((0, 12)), "ob_count": np.zeros(0, np.int64)}

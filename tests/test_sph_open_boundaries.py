@@ -21,9 +21,9 @@ def inside_channel(p):
     return 0.0 <= p[0] <= 1.0 and 0.0 <= p[1] <= 0.2
 
 
-def specs(level=None, out_speed=None):
+def specs(level=None):
     inlet = Inlet((0.0, 0.04), (0.0, 0.0), speed=2.0, surface=0.04)  # fluid on the right
-    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level, speed=out_speed)
+    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level)
     return spec_arrays([inlet], [outlet], DP, LAYERS, CONFIG.support, inside=inside_channel)
 
 
@@ -35,7 +35,7 @@ def test_normals_point_into_the_fluid_at_inlets_and_out_of_it_at_outlets():
 
 
 def test_inlet_buffer_fills_the_band_behind_the_inlet_on_the_fluid_lattice():
-    inl, out = specs(level=0.1, out_speed=0.5)
+    inl, out = specs(level=0.1)
     pos, vel, rho, kind = buffer_particles(CONFIG, inl, (0.0, 0.0), DP, out)
     inlet = kind == INLET
     assert inlet.sum() == LAYERS * 4  # 3 layers x 4 rows across 0.04 m
@@ -43,9 +43,9 @@ def test_inlet_buffer_fills_the_band_behind_the_inlet_on_the_fluid_lattice():
     np.testing.assert_allclose(np.unique(pos[1, inlet].round(6)), [0.005, 0.015, 0.025, 0.035])
     np.testing.assert_allclose(vel[:, inlet], np.repeat([[2.0], [0.0]], inlet.sum(), axis=1))
     np.testing.assert_allclose(rho[inlet], hydrostatic_rho(CONFIG, 0.04 - pos[1, inlet]))
-    held = kind == OUTLET  # the held tailwater column: below the level only, outflow 0.5 m/s
+    held = kind == OUTLET  # the held tailwater column: below the level only, at rest at first
     assert held.sum() == LAYERS * 10 and pos[1, held].max() < 0.1 and pos[0, held].min() > 1.0
-    np.testing.assert_allclose(vel[0, held], 0.5)
+    np.testing.assert_allclose(vel[:, held], 0.0)
 
 
 def _state(points, kinds, capacity):
@@ -98,8 +98,8 @@ def test_pass_reports_full_arrays_instead_of_writing_past_them():
 
 @pytest.mark.parametrize("depth_factor", [1.0, 2.0, 0.2])
 def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor):
-    level, u0 = 0.1, 0.5
-    inl, out = specs(level=level, out_speed=u0)
+    level, u_fluid = 0.1, 1.0
+    inl, out = specs(level=level)
     # fluid in the band upstream of the outlet whose mass makes the depth depth_factor * level
     pts = [(1.001, 0.05), (1.0 + LAYERS * DP + 0.002, 0.05), (0.99, 0.05)]
     s = _state(pts, [0, OUTLET, 0], capacity=4)
@@ -107,7 +107,7 @@ def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor
     m, full, count, _ = _run_pass(s, 3, inl, out)
     assert s["pos"][0, 0] == FAR and count[1] == 1  # arriving fluid leaves the domain
     assert s["pos"][0, 1] == pytest.approx(1.002)  # column particle back one band depth
-    flather = max(u0 + np.sqrt(9.81 / level) * (depth_factor - 1.0) * level, 0.0)
+    flather = max(u_fluid + np.sqrt(9.81 / level) * (depth_factor - 1.0) * level, 0.0)
     assert s["vel"][0, 1] == pytest.approx(flather)
 
 
