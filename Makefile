@@ -68,10 +68,11 @@ stability: setup
 	$(SPILLBENCH) matrix stability --out $(RESULTS)/stability; rc=$$?; \
 	if [ $$rc -ne 0 ] && [ $$rc -ne 3 ]; then exit $$rc; fi
 	$(PY) -m benchmarks.stability $(RESULTS)/stability
+	$(PY) -m reports $(RESULTS)/stability
 
-# The report of each matrix folder that exists (results/ci, results/full), from whatever
-# summaries are there; REPORT_DIRS=path/to/results picks others.
-REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/full)
+# The report of each matrix folder that exists (results/ci, results/full,
+# results/stability), from whatever summaries are there; REPORT_DIRS=path picks others.
+REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/full $(RESULTS)/stability)
 report: setup
 	@[ -n "$(strip $(REPORT_DIRS))" ] || { echo "report: no results in $(RESULTS)/ci or $(RESULTS)/full (run make ci)" >&2; exit 1; }
 	@for d in $(REPORT_DIRS); do $(PY) -m reports $$d || exit $$?; done

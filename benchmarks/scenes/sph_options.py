@@ -39,6 +39,11 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("cfl", float, 0.2, doc="Courant coefficient Ct (thesis 3.42)", lo=0.0, hi=1.0, lo_open=True),
     Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
     Param("float32", bool, False, doc="single-precision particle arrays"),
+    # run-time stop limits (sph.run.RunOptions), not part of the compiled step
+    Param("stop_density_deviation", float, 0.1, doc="stop as unstable when max |rho/rho0 - 1| "
+          "of the fluid exceeds this at an output", lo=0.0, hi=1.0, lo_open=True),
+    Param("stop_energy_growth", float, 0.1, doc="stop as unstable when the mechanical energy "
+          "grew by this times M0 g H", lo=0.0, hi=100.0, lo_open=True),
 )
 
 
