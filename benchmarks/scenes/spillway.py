@@ -15,7 +15,8 @@ Metrics over the last `window` seconds (issue 4):
 * ``d2`` at the basin gauge against d_tail, reported;
 * ``jump_toe``: the jump-toe position along the basin against the momentum balance,
   which puts it at the chute toe for Bélanger's tailwater; within 10 % of the basin
-  length.
+  length. A jump that is deep at the first basin station most of the window (drowned,
+  pushed up the chute) has no position on the profile: NaN, failed.
 """
 from __future__ import annotations
 
@@ -107,11 +108,17 @@ class SpillwayChute(Scene):
         profile = series.profile("toe")
         x = np.linspace(d["toe_x"], d["end_x"], profile.shape[1])
         toe = toe_position(x, profile, 0.5 * (d["d1_lossless"] + d["tail_depth"]))
+        drowned = np.mean(toe[late] <= x[0]) > 0.5  # deep at the chute toe: the jump sits on the chute
         try:
             stats = toe_statistics(t, toe, t0)
+        except ValueError:
+            stats = None
+        if stats is None or drowned:
+            # the toe is not on the basin profile (no jump, or a drowned jump up the chute):
+            # its position is unknown, which is a failure, not a match with the chute toe
+            out["jump_toe"] = Metric("jump_toe", float("nan"), d["toe_x"], None, "m", JUMP_TOLERANCE, False)
+        else:
             err = (stats.mean - d["toe_x"]) / d["basin_length"]
             out["jump_toe"] = Metric("jump_toe", stats.mean, d["toe_x"], err, "m", JUMP_TOLERANCE,
                                      bool(abs(err) <= JUMP_TOLERANCE))
-        except ValueError:
-            out["jump_toe"] = Metric("jump_toe", float("nan"), d["toe_x"], None, "m", JUMP_TOLERANCE, False)
         return out
