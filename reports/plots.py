@@ -42,12 +42,14 @@ def style(run: Run) -> dict:
 
 
 def load_series(run: Run):
-    """(meta, t, columns) of a run's probes.csv, or None when it is absent or unreadable."""
+    """(meta, t, columns) of a run's probes.csv, or None when it is absent, unreadable or
+    has no rows (a run that stopped at its first output: nothing to plot)."""
     path = run.file("probes", "probes.csv")
     try:
-        return read_series(path)
+        meta, t, cols = read_series(path)
     except (OSError, ValueError):
         return None
+    return (meta, t, cols) if t.size else None
 
 
 def front_of(run: Run, meta, t, cols):
