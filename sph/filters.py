@@ -17,15 +17,14 @@ import numpy as np
 
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
-from sph.neighbours import Grid, make_neighbour_functions
+from sph.neighbours import Grid, make_row_walk
 
 
 @lru_cache(maxsize=None)
 def make_shepard(config: SolverConfig, grid: Grid):
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx = grid.shape[0]
-    nparts = 2 if grid.period_x > 0.0 else 1
-    row_part = make_neighbour_functions(grid)[2]
+    n_rows, neighbour_row = make_row_walk(grid)
 
     @numba.njit(parallel=True, fastmath=True)
     def shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, out):
@@ -39,17 +38,15 @@ def make_shepard(config: SolverConfig, grid: Grid):
             ix = c % ncx
             num = 0.0
             den = 0.0
-            for r in range(3):
-                base = c + (r - 1) * ncx
-                for part in range(nparts):
-                    lo, hi, sh = row_part(start, base, ix, part)
-                    for jj in range(lo, hi):
-                        j = np.uint64(jj)
-                        dx = x[i] - (x[j] + sh)
-                        dz = z[i] - z[j]
-                        wij = w_kernel(dx * dx + dz * dz) * mass[j]
-                        num += wij
-                        den += wij * inv_rho[j]
+            for row in range(n_rows):
+                lo, hi, sh = neighbour_row(start, c, ix, row)
+                for jj in range(lo, hi):
+                    j = np.uint64(jj)
+                    dx = x[i] - (x[j] + sh)
+                    dz = z[i] - z[j]
+                    wij = w_kernel(dx * dx + dz * dz) * mass[j]
+                    num += wij
+                    den += wij * inv_rho[j]
             out[i] = num / den
         for i in numba.prange(n):
             rho[i] = out[i]

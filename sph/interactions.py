@@ -36,7 +36,7 @@ from sph.config import SolverConfig, Wall
 from sph.continuity import continuity_pair, make_density_diffusion
 from sph.kernels import make_kernel
 from sph.momentum import make_viscosity, pressure_pair
-from sph.neighbours import Grid, make_neighbour_functions
+from sph.neighbours import Grid, make_row_walk
 from sph.sps import sps_force_pair
 from sph.xsph import xsph_pair
 
@@ -59,8 +59,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
     dbc = config.wall is Wall.DBC
     no_slip = (not dbc) and config.no_slip  # Adami: the viscous terms see 2 v_b - v~ at walls
     ncx = grid.shape[0]
-    nparts = 2 if grid.period_x > 0.0 else 1
-    row_part = make_neighbour_functions(grid)[2]
+    n_rows, neighbour_row = make_row_walk(grid)
 
     @numba.njit(parallel=True, fastmath=True, boundscheck=False)
     def interactions(
@@ -82,18 +81,16 @@ def make_interactions(config: SolverConfig, grid: Grid):
             if fluid[i] == 0.0:
                 # DBC wall particle: continuity with fluid neighbours only
                 dr = 0.0
-                for r in range(3 if dbc else 0):
-                    base = c + (r - 1) * ncx
-                    for part in range(nparts):
-                        lo, hi, sh = row_part(start, base, ix, part)
-                        for jj in range(lo, hi):
-                            j = np.uint64(jj)
-                            dx = xi - (x[j] + sh)
-                            dz = zi - z[j]
-                            r2 = dx * dx + dz * dz
-                            f = fac_kernel(r2)
-                            vr = (vxi - vx[j]) * dx + (vzi - vz[j]) * dz
-                            dr += continuity_pair(mass[j], f, vr) * fluid[j]
+                for row in range(n_rows if dbc else 0):
+                    lo, hi, sh = neighbour_row(start, c, ix, row)
+                    for jj in range(lo, hi):
+                        j = np.uint64(jj)
+                        dx = xi - (x[j] + sh)
+                        dz = zi - z[j]
+                        r2 = dx * dx + dz * dz
+                        f = fac_kernel(r2)
+                        vr = (vxi - vx[j]) * dx + (vzi - vz[j]) * dz
+                        dr += continuity_pair(mass[j], f, vr) * fluid[j]
                 arho[i] = dr
                 ace[0, i] = 0.0
                 ace[1, i] = 0.0
@@ -118,56 +115,54 @@ def make_interactions(config: SolverConfig, grid: Grid):
                 txi = tau[0, i]
                 tmi = tau[1, i]
                 tzi = tau[2, i]
-            for r in range(3):
-                base = c + (r - 1) * ncx
-                for part in range(nparts):
-                    lo, hi, sh = row_part(start, base, ix, part)
-                    for jj in range(lo, hi):
-                        j = np.uint64(jj)
-                        dx = xi - (x[j] + sh)
-                        dz = zi - z[j]
-                        r2 = dx * dx + dz * dz
-                        f = fac_kernel(r2)
-                        dvx = vxi - vx[j]
-                        dvz = vzi - vz[j]
-                        vr = dvx * dx + dvz * dz
-                        if no_slip:  # wall_dv is 0 for fluid j
-                            dvx = dvx - wall_dv[0, j]
-                            dvz = dvz - wall_dv[1, j]
-                            vr_v = dvx * dx + dvz * dz
-                        else:
-                            vr_v = vr
-                        rhoj = rho[j]
-                        mj = mass[j]
-                        rho_sum = rhoi + rhoj
-                        r2eta = r2 + eta2
-                        inv = 1.0 / (r2eta * rho_sum)
-                        px, pz = pressure_pair(mj, f, dx, dz, pri + p_rho2[j])
-                        qx, qz = viscosity(mj, f, dx, dz, r2, dvx, dvz, vr_v, ci + cs[j], inv)
-                        ax += px + qx
-                        az += pz + qz
-                        fj = fluid[j]
-                        dr += continuity_pair(mj, f, vr) + diffusion(
-                            mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj
+            for row in range(n_rows):
+                lo, hi, sh = neighbour_row(start, c, ix, row)
+                for jj in range(lo, hi):
+                    j = np.uint64(jj)
+                    dx = xi - (x[j] + sh)
+                    dz = zi - z[j]
+                    r2 = dx * dx + dz * dz
+                    f = fac_kernel(r2)
+                    dvx = vxi - vx[j]
+                    dvz = vzi - vz[j]
+                    vr = dvx * dx + dvz * dz
+                    if no_slip:  # wall_dv is 0 for fluid j
+                        dvx = dvx - wall_dv[0, j]
+                        dvz = dvz - wall_dv[1, j]
+                        vr_v = dvx * dx + dvz * dz
+                    else:
+                        vr_v = vr
+                    rhoj = rho[j]
+                    mj = mass[j]
+                    rho_sum = rhoi + rhoj
+                    r2eta = r2 + eta2
+                    inv = 1.0 / (r2eta * rho_sum)
+                    px, pz = pressure_pair(mj, f, dx, dz, pri + p_rho2[j])
+                    qx, qz = viscosity(mj, f, dx, dz, r2, dvx, dvz, vr_v, ci + cs[j], inv)
+                    ax += px + qx
+                    az += pz + qz
+                    fj = fluid[j]
+                    dr += continuity_pair(mj, f, vr) + diffusion(
+                        mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj
+                    )
+                    mu = h * vr * rho_sum * inv
+                    mu2 = mu * mu
+                    mu4 += mu2 * mu2
+                    if sps_on:
+                        tx, tz = sps_force_pair(
+                            mj, f, dx, dz, txi + tau[0, j], tmi + tau[1, j], tzi + tau[2, j]
                         )
-                        mu = h * vr * rho_sum * inv
-                        mu2 = mu * mu
-                        mu4 += mu2 * mu2
-                        if sps_on:
-                            tx, tz = sps_force_pair(
-                                mj, f, dx, dz, txi + tau[0, j], tmi + tau[1, j], tzi + tau[2, j]
-                            )
-                            ax += tx
-                            az += tz
-                            vj = mj * inv_rho[j] * f
-                            gxx -= vj * dvx * dx
-                            gxz -= vj * dvx * dz
-                            gzx -= vj * dvz * dx
-                            gzz -= vj * dvz * dz
-                        if xsph_on:
-                            wx, wz = xsph_pair(mj, w_kernel(r2), dvx, dvz, r2eta, inv, fj)
-                            sx += wx
-                            sz += wz
+                        ax += tx
+                        az += tz
+                        vj = mj * inv_rho[j] * f
+                        gxx -= vj * dvx * dx
+                        gxz -= vj * dvx * dz
+                        gzx -= vj * dvz * dx
+                        gzz -= vj * dvz * dz
+                    if xsph_on:
+                        wx, wz = xsph_pair(mj, w_kernel(r2), dvx, dvz, r2eta, inv, fj)
+                        sx += wx
+                        sz += wz
             ace[0, i] = ax + gx
             ace[1, i] = az - g
             arho[i] = dr

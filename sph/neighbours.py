@@ -155,6 +155,31 @@ def make_neighbour_functions(grid: Grid):
     return assign_cells, counting_sort, row_part
 
 
+@lru_cache(maxsize=None)
+def make_row_walk(grid: Grid):
+    """(n_rows, neighbour_row) for the gather loops: a particle in cell c (column ix)
+    finds every neighbour in the index ranges
+
+        for row in range(n_rows):
+            lo, hi, sh = neighbour_row(start, c, ix, row)
+            for j in range(lo, hi): ...   # neighbour x is x[j] + sh
+
+    i.e. the 3 (2D) rows of cells around it, each in 1 part, or 2 when periodic in x
+    (the far part shifted by one period, see `row_part`). One walk for every loop."""
+    if grid.dim != 2:
+        raise NotImplementedError("the row walk is built for 2D grids (dim=2) only")
+    row_part = make_neighbour_functions(grid)[2]
+    ncx = grid.shape[0]
+    nparts = 2 if grid.period_x > 0.0 else 1
+
+    @numba.njit(inline="always")
+    def neighbour_row(start, c, ix, row):
+        r = row // nparts
+        return row_part(start, c + (r - 1) * ncx, ix, row - r * nparts)
+
+    return 3 * nparts, neighbour_row
+
+
 @numba.njit(parallel=True)
 def gather_rows(src, order, n, scratch):
     """scratch[:, i] = src[:, order[i]], then copied back into src (in-place reorder)."""

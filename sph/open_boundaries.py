@@ -66,7 +66,7 @@ import numpy as np
 
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
-from sph.neighbours import Grid, make_neighbour_functions
+from sph.neighbours import Grid, make_row_walk
 
 FLUID, INLET, OUTLET = 0, 3, 4
 FAR = 1.0e30  # a removed particle is moved here: outside every grid
@@ -196,8 +196,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     """
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx = grid.shape[0]
-    nparts = 2 if grid.period_x > 0.0 else 1
-    row_part = make_neighbour_functions(grid)[2]
+    n_rows, neighbour_row = make_row_walk(grid)
     rho0 = config.rho0
     g_b = config.rho0 * config.gravity / config.tait_b
     inv_gamma = 1.0 / config.gamma
@@ -217,21 +216,19 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
             ux = 0.0
             uz = 0.0
             rs = 0.0
-            for r in range(3):
-                base = c + (r - 1) * ncx
-                for part in range(nparts):
-                    lo, hi, sh = row_part(start, base, ix, part)
-                    for jj in range(lo, hi):
-                        j = np.uint64(jj)
-                        if kind[j] != FLUID:
-                            continue
-                        dx = x[i] - (x[j] + sh)
-                        dz = z[i] - z[j]
-                        w = w_kernel(dx * dx + dz * dz)
-                        wsum += w
-                        ux += vel[0, j] * w
-                        uz += vel[1, j] * w
-                        rs += rho[j] * w
+            for row in range(n_rows):
+                lo, hi, sh = neighbour_row(start, c, ix, row)
+                for jj in range(lo, hi):
+                    j = np.uint64(jj)
+                    if kind[j] != FLUID:
+                        continue
+                    dx = x[i] - (x[j] + sh)
+                    dz = z[i] - z[j]
+                    w = w_kernel(dx * dx + dz * dz)
+                    wsum += w
+                    ux += vel[0, j] * w
+                    uz += vel[1, j] * w
+                    rs += rho[j] * w
             # the outlet this particle belongs to: the nearest segment line
             best = 0
             dbest = 1.0e300

@@ -32,7 +32,7 @@ import numpy as np
 
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
-from sph.neighbours import Grid, make_neighbour_functions
+from sph.neighbours import Grid, make_row_walk
 
 MOVING = 2
 
@@ -46,8 +46,7 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
     """
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx = grid.shape[0]
-    nparts = 2 if grid.period_x > 0.0 else 1
-    row_part = make_neighbour_functions(grid)[2]
+    n_rows, neighbour_row = make_row_walk(grid)
     rho0 = config.rho0
     inv_b = 1.0 / config.tait_b
     inv_gamma = 1.0 / config.gamma
@@ -75,22 +74,20 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
             rz = 0.0
             ux = 0.0
             uz = 0.0
-            for r in range(3):
-                base = c + (r - 1) * ncx
-                for part in range(nparts):
-                    lo, hi, sh = row_part(start, base, ix, part)
-                    for jj in range(lo, hi):
-                        j = np.uint64(jj)
-                        dx = xi - (x[j] + sh)
-                        dz = zi - z[j]
-                        w = w_kernel(dx * dx + dz * dz) * fluid[j]
-                        wsum += w
-                        psum += press[j] * w
-                        rw = rho[j] * w
-                        rx += rw * dx
-                        rz += rw * dz
-                        ux += vel[0, j] * w
-                        uz += vel[1, j] * w
+            for row in range(n_rows):
+                lo, hi, sh = neighbour_row(start, c, ix, row)
+                for jj in range(lo, hi):
+                    j = np.uint64(jj)
+                    dx = xi - (x[j] + sh)
+                    dz = zi - z[j]
+                    w = w_kernel(dx * dx + dz * dz) * fluid[j]
+                    wsum += w
+                    psum += press[j] * w
+                    rw = rho[j] * w
+                    rx += rw * dx
+                    rz += rw * dz
+                    ux += vel[0, j] * w
+                    uz += vel[1, j] * w
             bx = 0.0
             bz = 0.0
             if kind[i] == MOVING:
