@@ -156,15 +156,17 @@ def _format_row(values: Iterable[float]) -> str:
 # --------------------------------------------------------------------------------------
 # Atomic write / read
 # --------------------------------------------------------------------------------------
-def atomic_write(path: str | os.PathLike, write: Callable[[TextIO], None]) -> Path:
-    """Write a text file atomically: `write(f)` fills a temporary file in the same folder,
-    which is fsynced and then renamed over `path` (os.replace). On any error the
-    temporary file is removed and `path` is left as it was."""
+def atomic_write(path: str | os.PathLike, write: Callable[[TextIO], None], *,
+                 binary: bool = False) -> Path:
+    """Write a file atomically: `write(f)` fills a temporary file in the same folder
+    (text, or bytes with `binary`), which is fsynced and then renamed over `path`
+    (os.replace). On any error the temporary file is removed and `path` is left as it
+    was."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+        with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="\n")) as f:
             write(f)
             f.flush()
             os.fsync(f.fileno())

@@ -41,12 +41,13 @@ import hashlib
 import io
 import json
 import os
-import tempfile
 import time
 import zipfile
 from pathlib import Path
 
 import numpy as np
+
+from geometry.series import atomic_write
 
 FORMAT = "spillbench-checkpoint"
 VERSION = 1
@@ -102,18 +103,7 @@ def write_checkpoint(path: str | os.PathLike, *, header: dict, state_arrays: dic
         arrays[f"series.{name}"] = np.asarray(rows, dtype=np.float64)
     head = {"format": FORMAT, "version": VERSION, **header, "sha256": _checksum(arrays)}
     text = json.dumps(head, sort_keys=True, allow_nan=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, header=np.array(text), **arrays)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, lambda fh: np.savez(fh, header=np.array(text), **arrays), binary=True)
     with contextlib.suppress(OSError):  # make the rename itself durable
         dfd = os.open(path.parent, os.O_RDONLY)
         try:
