@@ -115,6 +115,14 @@ class _Lattice:
         return np.vstack([self.x_ref + (i + 0.5) * self.dp, self.z_ref + (k + 0.5) * self.dp])
 
 
+def lattice_points(origin: tuple[float, float], dp: float, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of every point of the particle lattice with lower-left corner `origin` and
+    spacing dp in the box [lo, hi] (flattened), for callers that place more particles
+    on the same lattice (the SPH solver's inlet and outlet buffers)."""
+    _, _, x, z = _Lattice(origin[0], origin[1], dp).window(lo[0], lo[1], hi[0], hi[1])
+    return x, z
+
+
 def _pack(i: np.ndarray, k: np.ndarray) -> np.ndarray:
     return ((i.astype(np.int64) + _OFF) << _SHIFT) | (k.astype(np.int64) + _OFF)
 

@@ -64,6 +64,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
+from geometry.particles import lattice_points
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
@@ -154,7 +155,6 @@ def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: f
     """Initial buffers on the fluid lattice: (pos (2, k), vel (2, k), rho (k,), kind (k,)):
     every inlet's band, and every level outlet's band below its level."""
     pos, vel, rho, kind = [np.zeros((2, 0))], [np.zeros((2, 0))], [np.zeros(0)], [np.zeros(0, np.int8)]
-    x_ref, z_ref = origin
     specs = [(s, 1.0, INLET) for s in inlet_spec]
     if outlet_spec is not None:
         specs += [(s, -1.0, OUTLET) for s in outlet_spec if s[LEVEL_MODE] != 0.0]
@@ -163,11 +163,7 @@ def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: f
         n = sign * s[[NX, NZ]]  # into the fluid
         t = s[[TX, TZ]]
         corners = np.array([p0, p0 + s[LENGTH] * t, p0 - s[DEPTH] * n, p0 + s[LENGTH] * t - s[DEPTH] * n])
-        lo, hi = corners.min(axis=0), corners.max(axis=0)
-        i = np.arange(math.floor((lo[0] - x_ref) / dp) - 1, math.ceil((hi[0] - x_ref) / dp) + 1)
-        k = np.arange(math.floor((lo[1] - z_ref) / dp) - 1, math.ceil((hi[1] - z_ref) / dp) + 1)
-        x, z = np.meshgrid(x_ref + (i + 0.5) * dp, z_ref + (k + 0.5) * dp, indexing="ij")
-        x, z = x.ravel(), z.ravel()
+        x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)
         rel = np.stack([x - p0[0], z - p0[1]])
         along = t @ rel
         behind = -(n @ rel)
@@ -421,7 +417,6 @@ def buffer_floor(specs, origin, dp: float, wall_layers: int, touches_wall) -> np
     behind the segment). Without them the fluid in the corner between the bed and an
     inlet slips under the buffer and falls out of the domain (measured on the spillway's
     reservoir)."""
-    x_ref, z_ref = origin
     out = [np.zeros((2, 0))]
     for s in specs:
         p0 = s[[P0X, P0Z]]
@@ -434,11 +429,8 @@ def buffer_floor(specs, origin, dp: float, wall_layers: int, touches_wall) -> np
         behind_dir = -n if s[LEVEL_MODE] >= 0 else n
         corners = np.array([foot, foot + wall_layers * dp * down, foot + (s[DEPTH] + dp) * behind_dir,
                             foot + wall_layers * dp * down + (s[DEPTH] + dp) * behind_dir])
-        lo, hi = corners.min(axis=0), corners.max(axis=0)
-        i = np.arange(math.floor((lo[0] - x_ref) / dp) - 1, math.ceil((hi[0] - x_ref) / dp) + 1)
-        k = np.arange(math.floor((lo[1] - z_ref) / dp) - 1, math.ceil((hi[1] - z_ref) / dp) + 1)
-        x, z = np.meshgrid(x_ref + (i + 0.5) * dp, z_ref + (k + 0.5) * dp, indexing="ij")
-        rel = np.stack([x.ravel() - foot[0], z.ravel() - foot[1]])
+        x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)
+        rel = np.stack([x - foot[0], z - foot[1]])
         past = down @ rel
         behind = behind_dir @ rel
         keep = (past > 0.0) & (past <= wall_layers * dp) & (behind > 0.0) & (behind <= s[DEPTH] + dp)
