@@ -92,10 +92,19 @@ def _print_result(record: dict, out: Path) -> None:
           f"{count} {'particles' if 'n_particles' in record else 'cells'}, {record.get('n_steps')} steps, "
           f"{record['wall_time_s']:.1f} s wall -> {out / 'summary.json'}")
     for name, m in record.get("metrics", {}).items():
-        verdict = "" if m["passed"] is None else (" pass" if m["passed"] else " FAIL")
-        ref = "" if m["reference"] is None else f" (reference {m['reference']:.4g})"
-        tol = "" if m["tolerance"] is None else f" error {m['error']:+.4g} / tolerance {m['tolerance']:.3g}"
-        print(f"  {name}: {m['value']:.4g} {m['unit']}{ref}{tol}{verdict}")
+        print(f"  {name}: {_metric_line(m)}")
+
+
+def _metric_line(m: dict) -> str:
+    """One metric for the terminal; a value, reference or error that could not be measured
+    (NaN in the run, null in summary.json) prints as 'not measured' instead of failing."""
+    def num(v, spec: str) -> str:
+        return "not measured" if v is None else format(v, spec)
+
+    verdict = "" if m["passed"] is None else (" pass" if m["passed"] else " FAIL")
+    ref = "" if m["reference"] is None else f" (reference {num(m['reference'], '.4g')})"
+    tol = "" if m["tolerance"] is None else f" error {num(m['error'], '+.4g')} / tolerance {m['tolerance']:.3g}"
+    return f"{num(m['value'], '.4g')} {m['unit']}{ref}{tol}{verdict}"
 
 
 def _cmd_scenes(a) -> int:

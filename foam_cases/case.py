@@ -203,6 +203,14 @@ def _patch_value(values: np.ndarray, what: str):
     return values
 
 
+def _typed_list(values: np.ndarray) -> tuple:
+    """A nonuniform scalar face list under a keyword foamlib does not know as a field
+    (prghPressure's ``p``): written with its ``List<scalar> N`` prefix, which OpenFOAM
+    reads either way but VTK's OpenFOAM reader (the report's renders) requires."""
+    values = np.asarray(values, float)
+    return ("nonuniform", "List<scalar>", values.size, values)
+
+
 def _bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
         open_: OpenBoundaries | None = None) -> dict:
     """The boundary condition of `field_name` on a patch of this kind (None: empty);
@@ -238,7 +246,7 @@ def _bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
             return {"type": "pressureInletOutletVelocity", "value": np.zeros(3)}
         if field_name == "p_rgh":
             return {"type": "prghPressure", "rho": "rho",
-                    "p": ("nonuniform", open_.outlet_p(patch)),
+                    "p": _typed_list(open_.outlet_p(patch)),
                     "value": _patch_value(open_.outlet_p_rgh(patch), f"0/p_rgh {patch}")}
         w = _patch_value(wet, f"0/{ALPHA} {patch}")
         return {"type": "inletOutlet", "inletValue": w, "value": w}

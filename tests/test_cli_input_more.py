@@ -238,3 +238,15 @@ def test_bad_checkpoint_interval(tmp_path, value, needle):
     out = tmp_path / "o"
     _assert_one_line_exit_2(_cli(["run", "hydrostatic", "--checkpoint-interval", value, "--out", str(out)]),
                             needle, out)
+
+
+def test_result_line_with_an_unmeasured_metric():
+    """A metric the run could not measure (NaN in the run, null in summary.json: a drowned
+    jump has no toe) prints as 'not measured' after a run, not a TypeError (CI, stop 8)."""
+    from benchmarks.cli import _metric_line  # noqa: PLC0415
+
+    line = _metric_line({"value": None, "reference": 0.31, "error": None, "unit": "m",
+                         "tolerance": 0.1, "passed": False})
+    assert line == "not measured m (reference 0.31) error not measured / tolerance 0.1 FAIL"
+    assert _metric_line({"value": 0.2, "reference": None, "error": None, "unit": "m",
+                         "tolerance": None, "passed": None}) == "0.2 m"

@@ -105,7 +105,9 @@ def test_inlet_and_outlet_conditions_from_the_parameters(openfoam, tmp_path):
     z = ob.face_z["outlet"]
     assert z.size == mesh.patch_faces["outlet"] and z.min() > 0 and z.max() < derived[
         "channel_height"]
-    np.testing.assert_allclose(out["p"][1], ob.outlet_p("outlet"))
+    # typed list (List<scalar> N): VTK's OpenFOAM reader, used by the report, needs it
+    assert out["p"][:3] == ("nonuniform", "List<scalar>", z.size)
+    np.testing.assert_allclose(out["p"][3], ob.outlet_p("outlet"))
     alpha_out = files["0/alpha.water"]["outlet"]
     assert alpha_out["type"] == "inletOutlet"
     np.testing.assert_array_equal(alpha_out["inletValue"], (z < derived["d2"]).astype(float))
