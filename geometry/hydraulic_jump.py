@@ -309,7 +309,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         channel_length=L, channel_height=Hc, toe_x=x_toe,
         inlet=(dict(kind="level", level=H, velocity=qq / H) if tank and tank_inflow else
                None if tank else dict(kind="velocity", depth=d1, velocity=v1)),
-        outlet_level=d2 if tailwater == "outlet" else None,
+        outlet_level=d2 if tailwater == "outlet" else None, outlet_mean_speed=qq / d2,
         weir_height=w if tailwater == "weir" else None,
         weir_length=wl if tailwater == "weir" else None,
         initial_velocity=dict(supercritical=v1, tailwater=qq / d2),

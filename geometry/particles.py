@@ -2,17 +2,19 @@
 
 Lattice: points (x_ref + (i + 1/2) dp, z_ref + (k + 1/2) dp) for integers i, k, with
 (x_ref, z_ref) the lower-left corner (min x, min z) of `domain_polygon`. Every particle,
-whatever its kind, sits on this lattice, so no two particles are closer than dp, and an
-axis-aligned tank wall whose position is a multiple of dp from (x_ref, z_ref) lies half
-a spacing from the first fluid and the first wall layer.
+whatever its kind, sits on this lattice -- except the wall layers of slanted or curved
+walls, which follow the wall (`geometry.conforming_walls`) instead of a staircase -- so
+no two lattice particles are closer than dp, and an axis-aligned tank wall whose
+position is a multiple of dp from (x_ref, z_ref) lies half a spacing from the first
+fluid and the first wall layer.
 
 Kinds (`ParticleKind`, int8):
 
 * FLUID (0): lattice points inside a WATER region and not inside any SOLID region;
 * MOVING_WALL (2): lattice points inside a SOLID region (e.g. a gate); `body` is the index
   of that region in ``geometry.regions`` (the first one if solids overlap), -1 otherwise;
-* FIXED_WALL (1): lattice points OUTSIDE `domain_polygon` within n_layers * dp of a
-  WALL-kind boundary polyline, where "within" means: in the band |normal distance| <=
+* FIXED_WALL (1): along axis-aligned segments, lattice points OUTSIDE `domain_polygon`
+  within n_layers * dp of a WALL-kind boundary polyline, where "within" means: in the band |normal distance| <=
   n_layers * dp alongside a segment (between its end points), or, at an interior vertex
   of a polyline (a corner), in the parallelogram |(p - v) . n1|, |(p - v) . n2| <=
   n_layers * dp spanned by the two segments' normals (cut to |p - v| <= sqrt(2) n_layers
@@ -20,7 +22,9 @@ Kinds (`ParticleKind`, int8):
   filled corners (a Euclidean distance would miss the outermost corner particle); at the
   open end of a polyline (a wall meeting an inlet, outlet or the atmosphere) the band
   runs (just under) dp/2 past the end, so the wall reaches its end even off the lattice, and no
-  further: points near atmosphere, inlet or outlet curves only are not walls.
+  further: points near atmosphere, inlet or outlet curves only are not walls. Along
+  runs of slanted segments: n_layers conforming layers at (l + 1/2) dp from the wall,
+  after the lattice walls in the output.
 
 Point-in-polygon uses a half-open crossing-number rule (a point exactly on an edge shared
 by two regions belongs to exactly one of them). Output order: fluid, then fixed wall,
@@ -35,6 +39,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from geometry.conforming_walls import conforming_layers, is_axis_aligned, slanted_runs
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 
 _OFF = 1 << 20  # lattice indices are packed as (i + _OFF) << 21 | (k + _OFF)
@@ -139,7 +144,10 @@ def _wall_keys(lat: _Lattice, points: np.ndarray, h: float) -> list[np.ndarray]:
     norm = np.column_stack([-tang[:, 1], tang[:, 0]])
     closed = len(a_pts) > 2 and np.allclose(points[0], points[-1])
     last = len(a_pts) - 1
+    slanted = [not is_axis_aligned(t) for t in tang]
     for k, (a, t, nrm, length) in enumerate(zip(a_pts, tang, norm, lengths)):
+        if slanted[k]:
+            continue  # conforming layers (geometry.conforming_walls), not the staircase
         # an open end (a wall meeting an inlet, an outlet or the atmosphere) gets half a
         # spacing of band beyond it, so the wall reaches its end within dp/sqrt(2) even
         # where the end is not on a lattice half-step
@@ -157,6 +165,8 @@ def _wall_keys(lat: _Lattice, points: np.ndarray, h: float) -> list[np.ndarray]:
         out.append(_pack(ii[m], kk[m]))
     corners = range(len(a_pts)) if closed else range(1, len(a_pts))
     for j in corners:
+        if slanted[j - 1] and slanted[j]:
+            continue
         v, n1, n2 = a_pts[j], norm[j - 1], norm[j]
         r = math.sqrt(2.0) * h
         ii, kk, x, z = lat.window(v[0] - r, v[1] - r, v[0] + r, v[1] + r)
@@ -164,6 +174,12 @@ def _wall_keys(lat: _Lattice, points: np.ndarray, h: float) -> list[np.ndarray]:
         m = ((np.abs(dx * n1[0] + dz * n1[1]) <= h + eps)
              & (np.abs(dx * n2[0] + dz * n2[1]) <= h + eps)
              & (np.hypot(dx, dz) <= r + eps))
+        # beside a slanted neighbour the conforming layers stand: the lattice fills only
+        # the rest of the corner (alongside the axis-aligned one and the outer wedge)
+        if slanted[j]:
+            m &= dx * tang[j][0] + dz * tang[j][1] <= eps
+        if slanted[j - 1]:
+            m &= dx * tang[j - 1][0] + dz * tang[j - 1][1] >= -eps
         out.append(_pack(ii[m], kk[m]))
     return out
 
@@ -210,11 +226,39 @@ def sample_particles(geometry: SceneGeometry, dp: float, n_layers: int = 3) -> S
         wpos = lat.position(wall)
         wall = wall[~points_in_polygon(domain, wpos[0], wpos[1])]
     wall = np.setdiff1d(wall, fluid)
+    lattice_wall = lat.position(wall)
+    bent = _conforming_walls(geometry, domain, dp, n_layers, np.hstack([lattice_wall, lat.position(solid)]))
 
-    keys = np.concatenate([fluid, wall, solid])
+    pos = np.hstack([lat.position(fluid), lattice_wall, bent, lat.position(solid)])
+    n_wall = wall.size + bent.shape[1]
     kind = np.concatenate([np.full(fluid.size, ParticleKind.FLUID, dtype=np.int8),
-                           np.full(wall.size, ParticleKind.FIXED_WALL, dtype=np.int8),
+                           np.full(n_wall, ParticleKind.FIXED_WALL, dtype=np.int8),
                            np.full(solid.size, ParticleKind.MOVING_WALL, dtype=np.int8)])
-    bodies = np.concatenate([np.full(fluid.size + wall.size, -1, dtype=np.int16), body])
-    return SampledParticles(pos=lat.position(keys), kind=kind, body=bodies, dp=dp,
-                            origin=(x_ref, z_ref))
+    bodies = np.concatenate([np.full(fluid.size + n_wall, -1, dtype=np.int16), body])
+    return SampledParticles(pos=pos, kind=kind, body=bodies, dp=dp, origin=(x_ref, z_ref))
+
+
+def _conforming_walls(geometry: SceneGeometry, domain: np.ndarray, dp: float, n_layers: int,
+                      others: np.ndarray) -> np.ndarray:
+    """Fixed-wall particles (2, k) on the slanted runs of the WALL polylines
+    (`geometry.conforming_walls`), less any in the fluid domain or within dp/2 of a
+    lattice wall particle (where a run meets an axis-aligned wall's corner fill)."""
+    out = [np.zeros((2, 0))]
+    if n_layers == 0:
+        return out[0]
+    def inside(q):
+        return points_in_polygon(domain, q[0], q[1])
+
+    for b in geometry.boundaries_of(BoundaryKind.WALL):
+        for run in slanted_runs(np.asarray(b.points, float), 1e-9 * dp):
+            q = conforming_layers(run, dp, n_layers, inside)
+            q = q[:, ~inside(q)]
+            if others.shape[1] and q.shape[1]:
+                near = np.zeros(q.shape[1], bool)
+                for lo in range(0, others.shape[1], 4096):
+                    o = others[:, lo:lo + 4096]
+                    d2 = (q[0][:, None] - o[0]) ** 2 + (q[1][:, None] - o[1]) ** 2
+                    near |= (d2 < (0.5 * dp) ** 2).any(axis=1)
+                q = q[:, ~near]
+            out.append(q)
+    return np.hstack(out)

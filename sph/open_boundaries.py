@@ -12,8 +12,9 @@ give the fluid near the inlet full kernel support and the prescribed state). A *
 inlet (a reservoir held at z_s, e.g. the tank behind a gate or a spillway's reservoir)
 prescribes the level, not the flow: every step its speed is the radiation condition
     U = max(<v . n> + sqrt(g / H) (H - d), 0)
-with <v . n> and d the mean normal velocity and the depth (mass / (rho0 band)) of the
-fluid within one kernel support downstream, H = z_s - z_foot the held depth, so the
+with <v . n> and d the mean normal velocity and the depth of the fluid on a line one
+kernel support downstream (kernel columns, d = sum_j m_j W1(|s_j - 2h|) / rho0 as the
+depth gauges; see `level_speeds`), H = z_s - z_foot the held depth, so the
 inflow follows the fluid and rises while the reservoir is below its level: the flow
 rate is whatever the downstream control (gate, crest) passes at that level. (Following
 the fluid alone let the Vattenfall reservoir drain from 0.316 to 0.230 m in 3 s.) When one
@@ -33,9 +34,9 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
   with the hydrostatic density of that level, so the fluid sees a full tailwater column
   however the flow arrives. They all move out at the velocity of a radiation condition
   (Flather 1976) anchored on the level,
-      u_out = max(u_f + sqrt(g / H) (d - H), 0),     d = M_band / (rho0 band),
-  u_f and d the mean normal velocity and the depth of the fluid in the band one kernel
-  support upstream (its mass per unit width over rho0 and the band's width), H the held
+      u_out = max(u_f + sqrt(g / H) (d - H), 0),
+  u_f and d the mean normal velocity and the depth of the fluid on the line one kernel
+  support upstream (kernel columns, as for a level inlet), H the held
   depth over the segment's foot: the column moves with the fluid (no wall for a surge to
   slam into), faster while the tailwater is above its level and slower below it, so in
   a steady state d = H. Column particles re-enter the band one band depth back when
@@ -68,14 +69,18 @@ from geometry.particles import lattice_points
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
+from sph.probes import kernel_marginal_table
 
 FLUID, INLET, OUTLET = 0, 3, 4
 FAR = 1.0e30  # a removed particle is moved here: outside every grid
 NO_LEVEL = -1.0e30
 
 # columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets)
-P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND = range(12)
-N_COLUMNS = 12
+# MEAN: the slow mean normal speed of the fluid at a level inlet / held outlet (Flather's
+# external velocity, see `level_speeds`)
+P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, MEAN = range(13)
+N_COLUMNS = 13
+RELAX_WAVE_TIMES = 40.0  # MEAN relaxes over this many sqrt(H / g) of the held depth H
 
 
 class OpenBoundaryError(ValueError):
@@ -86,22 +91,27 @@ class OpenBoundaryError(ValueError):
 class Inlet:
     """Inflow through the straight segment p0-p1: normal speed [m/s] into the fluid (None:
     a level inlet, the speed follows the fluid) and the free-surface height [m] that
-    sets the hydrostatic density."""
+    sets the hydrostatic density. `mean_speed`: for a level inlet, the first estimate of
+    the mean inflow speed [m/s] (the design flow over the held depth; 0 if unknown), from
+    which the measured mean takes over."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
     speed: float | None
     surface: float
+    mean_speed: float = 0.0
 
 
 @dataclass(frozen=True)
 class Outlet:
     """Outflow through the straight segment q0-q1; `level` [m] holds a tailwater column of
-    that height (None: free outflow, the fluid's state extrapolated)."""
+    that height (None: free outflow, the fluid's state extrapolated); `mean_speed` as for
+    a level inlet."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
     level: float | None = None
+    mean_speed: float = 0.0
 
 
 def _frame(p0, p1, inside, name: str):
@@ -134,14 +144,22 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
                                     "(or None for a level inlet)")
         p0, t, n, length = _frame(b.p0, b.p1, inside, "inlet")
         inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp,
-                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band]
+                  0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band,
+                  _mean_speed(b.mean_speed, "inlet")]
     out = np.zeros((len(outlets), N_COLUMNS))
     for k, b in enumerate(outlets):
         p0, t, n, length = _frame(b.p0, b.p1, inside, "outlet")
         level = NO_LEVEL if b.level is None else float(b.level)
         mode = 0.0 if b.level is None else 1.0
-        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp, 0.0, level, mode, band]
+        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp, 0.0, level, mode, band,
+                  _mean_speed(b.mean_speed, "outlet")]
     return inl, out
+
+
+def _mean_speed(v, name: str) -> float:
+    if not (math.isfinite(v) and v >= 0.0):
+        raise OpenBoundaryError(f"{name} mean_speed={v!r} is not allowed: a finite number >= 0")
+    return float(v)
 
 
 def hydrostatic_rho(config: SolverConfig, depth):
@@ -187,7 +205,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         without a level, density) of outlet particles from their fluid neighbours;
         hydrostatic density with a level. Run after the neighbour update.
     open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau, inlets,
-        outlets, ob_count, ob_mass) -> (n, full): conversions, recycling and removal at
+        outlets, ob_count, ob_mass, dt) -> (n, full): conversions, recycling and removal at
         the end of a step; `full` when the arrays had no room for a new buffer particle.
     """
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
@@ -243,17 +261,33 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     sqrt_g = math.sqrt(config.gravity)
     inv_rho0 = 1.0 / config.rho0
 
+    table = kernel_marginal_table(config)
+    inv_ds = (table.size - 1) / config.support
+    support = config.support
+
     @numba.njit
-    def level_speeds(n, pos, vel, kind, mass, inlets, side):
-        """Level inlets (side 1) and held-tailwater outlets (side -1): the mean normal
-        velocity u_f of the fluid in the band (one support on the fluid side) plus the
-        level correction of a radiation condition, sqrt(g / H) (H - d) into an inlet and
-        sqrt(g / H) (d - H) out of an outlet (H: the held depth over the segment's foot,
-        d: the band's depth), >= 0."""
+    def level_speeds(n, pos, vel, kind, mass, inlets, side, dt):
+        """Level inlets (side 1) and held-tailwater outlets (side -1), Flather's (1976)
+        radiation condition anchored on the held level:
+            U = max(u_ext + sqrt(g / H) (H - d), 0) into an inlet,
+            U = max(u_ext + sqrt(g / H) (d - H), 0) out of an outlet,
+        H the held depth over the segment's foot, d the depth on the measuring line one
+        band (one kernel support) inside the fluid, and u_ext (column MEAN) the *slow*
+        mean of the fluid's normal velocity u_f on that line, relaxed every step,
+            u_ext += dt / T (u_f - u_ext),     T = 40 sqrt(H / g) (5.5 s at d2 = 0.187 m):
+        a long wave leaving through the boundary (u' = -+ sqrt(g / H) eta) then passes
+        out (Flather), and in a steady state u_ext = u_f = U, so d = H. With the
+        instantaneous u_f for u_ext the boundary moved at twice the wave's velocity and
+        reflected it: the Vattenfall reservoir kept a +-7 mm seiche of 1.2 s. Depth and flux on that line are
+        kernel columns, d = sum_j m_j W1(|s_j - band|) / rho0 and
+        q = sum_j m_j (v_j . n) W1(|s_j - band|) / rho0 (s_j the distance from the
+        segment, W1 the kernel's 1D marginal, as the depth gauges), u_f = q / d: a count
+        of the particles in the band instead jumped by a whole lattice column as the
+        flow passed (2.83 columns at 3 dp across d1), and the inlet speed of the
+        Vattenfall reservoir swung between 0 and 0.34 m/s."""
         nin = inlets.shape[0]
-        acc = np.zeros(nin)
-        cnt = np.zeros(nin)
-        band_mass = np.zeros(nin)
+        flux = np.zeros(nin)
+        column = np.zeros(nin)
         for i in range(n):
             if kind[i] != FLUID:
                 continue
@@ -262,26 +296,33 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     continue
                 rx = pos[0, i] - inlets[b, P0X]
                 rz = pos[1, i] - inlets[b, P0Z]
-                normal = side * (rx * inlets[b, NX] + rz * inlets[b, NZ])
+                off = abs(side * (rx * inlets[b, NX] + rz * inlets[b, NZ]) - inlets[b, BAND])
+                if off >= support:
+                    continue
                 along = rx * inlets[b, TX] + rz * inlets[b, TZ]
-                # the band runs past the segment's ends, so water above a held level counts
-                if 0.0 <= normal <= inlets[b, BAND] and -inlets[b, BAND] <= along <= inlets[b, LENGTH] + inlets[b, BAND]:
-                    acc[b] += vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ]
-                    cnt[b] += 1.0
-                    band_mass[b] += mass[i]
+                # the line runs past the segment's ends, so water above a held level counts
+                if -inlets[b, BAND] <= along <= inlets[b, LENGTH] + inlets[b, BAND]:
+                    u = off * inv_ds
+                    k = int(u)
+                    f = u - k
+                    w = mass[i] * ((1.0 - f) * table[k] + f * table[k + 1])
+                    flux[b] += w * (vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ])
+                    column[b] += w
         for b in range(nin):
             if inlets[b, LEVEL_MODE] != 1.0:
                 continue
-            u = acc[b] / cnt[b] if cnt[b] > 0.0 else 0.0
             foot = min(inlets[b, P0Z], inlets[b, P0Z] + inlets[b, LENGTH] * inlets[b, TZ])
             held = max(inlets[b, SURFACE] - foot, 1.0e-12)
-            depth = band_mass[b] * inv_rho0 / inlets[b, BAND]
-            u += side * sqrt_g / math.sqrt(held) * (held - depth)
+            if column[b] > 0.0:
+                relax = min(dt * sqrt_g / (RELAX_WAVE_TIMES * math.sqrt(held)), 1.0)
+                inlets[b, MEAN] += relax * (flux[b] / column[b] - inlets[b, MEAN])
+            depth = column[b] * inv_rho0
+            u = inlets[b, MEAN] + side * sqrt_g / math.sqrt(held) * (held - depth)
             inlets[b, SPEED] = max(u, 0.0)
 
     @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
-                  inlets, outlets, ob_count, ob_mass):
+                  inlets, outlets, ob_count, ob_mass, dt):
         capacity = pos.shape[1]
         full = False
         m = n
@@ -289,12 +330,12 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         for b in range(inlets.shape[0]):
             level_inlets = level_inlets or inlets[b, LEVEL_MODE] != 0.0
         if level_inlets:
-            level_speeds(n, pos, vel, kind, mass, inlets, 1.0)
+            level_speeds(n, pos, vel, kind, mass, inlets, 1.0, dt)
         level_outlets = False
         for b in range(outlets.shape[0]):
             level_outlets = level_outlets or outlets[b, LEVEL_MODE] == 1.0
         if level_outlets:
-            level_speeds(n, pos, vel, kind, mass, outlets, -1.0)
+            level_speeds(n, pos, vel, kind, mass, outlets, -1.0, dt)
         for i in range(n):
             k = kind[i]
             if k == INLET:
@@ -381,8 +422,9 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
     Reads the INLET / OUTLET boundary polylines (one `Inlet` / `Outlet` per segment) and
     ``parameters["derived"]`` as `geometry.hydraulic_jump` (and the OpenFOAM case, see
     foam_cases.case.open_boundaries) read it: ``inlet = {"kind": "velocity", "depth": d1,
-    "velocity": v1}`` or ``{"kind": "level", "level": H, "velocity": q / H}``,
-    ``outlet_level`` (None: extrapolated outflow) and ``initial_velocity = {region: vx}``.
+    "velocity": v1}`` or ``{"kind": "level", "level": H, "velocity": q / H}`` (or
+    ``"mean_speed"`` instead of ``"velocity"``), ``outlet_level`` (None: extrapolated
+    outflow), ``outlet_mean_speed`` (q / level) and ``initial_velocity = {region: vx}``.
     """
     from geometry.model import BoundaryKind  # noqa: PLC0415
 
@@ -395,17 +437,22 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
             raise OpenBoundaryError(f"scene {geometry.scene!r} has an inlet but its parameters "
                                     f"give neither an inlet velocity nor a level: {spec!r}")
         surface = float(spec["depth"] if "depth" in spec else spec["level"])
-        # a level inlet (tank, reservoir) lets the downstream control set the flow
-        speed = None if spec.get("kind") == "level" else float(spec["velocity"])
+        # a level inlet (tank, reservoir) lets the downstream control set the flow; its
+        # design speed (q / H) is only the first estimate of the fluid's mean speed
+        level_inlet = spec.get("kind") == "level"
+        speed = None if level_inlet else float(spec["velocity"])
+        mean = float(spec.get("mean_speed", spec.get("velocity", 0.0))) if level_inlet else 0.0
         for b in inlet_lines:
             pts = np.asarray(b.points, float)
             for a, c in zip(pts[:-1], pts[1:]):
-                inlets.append(Inlet(tuple(a), tuple(c), speed, surface))
+                inlets.append(Inlet(tuple(a), tuple(c), speed, surface, mean))
     level = derived.get("outlet_level")
+    out_mean = float(derived.get("outlet_mean_speed", 0.0))
     for b in geometry.boundaries_of(BoundaryKind.OUTLET):
         pts = np.asarray(b.points, float)
         for a, c in zip(pts[:-1], pts[1:]):
-            outlets.append(Outlet(tuple(a), tuple(c), None if level is None else float(level)))
+            outlets.append(Outlet(tuple(a), tuple(c), None if level is None else float(level),
+                                  out_mean))
     velocity = tuple((name, (float(v), 0.0)) for name, v in (derived.get("initial_velocity") or {}).items())
     return tuple(inlets), tuple(outlets), velocity
 

@@ -208,7 +208,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                     shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, rho_filtered)
             if open_on:
                 n, full = open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1,
-                                    tau, inlets, outlets, ob_count, ob_mass)
+                                    tau, inlets, outlets, ob_count, ob_mass, dt)
                 if full:
                     status = ARRAYS_FULL
                     break

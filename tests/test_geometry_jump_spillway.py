@@ -62,13 +62,34 @@ def seg_distance(P, pts):
     return d
 
 
+def _split_walls(g):
+    """WALL polylines cut into their axis-aligned pieces and their slanted segments."""
+    axis, slanted = [], []
+    for b in g.boundaries_of(BoundaryKind.WALL):
+        pts = np.asarray(b.points, float)
+        piece = [pts[0]]
+        for a, c in zip(pts[:-1], pts[1:]):
+            if abs(c[0] - a[0]) < 1e-12 or abs(c[1] - a[1]) < 1e-12:
+                piece.append(c)
+                continue
+            if len(piece) > 1:
+                axis.append(np.array(piece))
+            slanted.append(np.array([a, c]))
+            piece = [c]
+        if len(piece) > 1:
+            axis.append(np.array(piece))
+    return axis, slanted
+
+
 def check_wall_band(g, p, n_layers=3):
     """Wall particles: outside the fluid domain, within the band of a WALL polyline, and
-    every lattice point outside the domain closer than n_layers dp to a wall (nearest point
-    not an open end of a polyline) is one."""
+    every lattice point outside the domain closer than n_layers dp to an axis-aligned
+    wall, and not closer to a slanted one (those have conforming layers, see
+    `check_conforming_layers`), nearest point not an open end of a polyline, is one."""
     dp = p.dp
     h = n_layers * dp
     walls = [np.asarray(b.points, float) for b in g.boundaries_of(BoundaryKind.WALL)]
+    axis, slanted = _split_walls(g)
     w = p.pos[:, p.kind == ParticleKind.FIXED_WALL]
     assert not points_in_polygon(g.domain_polygon, w[0], w[1]).any()
     assert np.min([seg_distance(w, b) for b in walls], axis=0).max() <= math.sqrt(2) * h + 1e-9
@@ -80,6 +101,9 @@ def check_wall_band(g, p, n_layers=3):
     P = np.vstack([X.ravel(), Z.ravel()])
     d = np.min([seg_distance(P, b) for b in walls], axis=0)
     near = (d <= h - 1e-9) & ~points_in_polygon(g.domain_polygon, P[0], P[1])
+    if slanted:
+        d_slanted = np.min([seg_distance(P, b) for b in slanted], axis=0)
+        near &= d_slanted > np.min([seg_distance(P, b) for b in axis], axis=0) + 0.5 * dp
     ends = np.vstack([b[[0, -1]] for b in walls])
     d_end = np.min(np.hypot(P[0][:, None] - ends[:, 0], P[1][:, None] - ends[:, 1]), axis=1)
     want = P[:, near & (d_end > d + 1e-9)]
@@ -406,12 +430,36 @@ def test_spillway_parameter_sets(kw):
     assert abs(err) < 0.02
 
 
+def check_conforming_layers(g, p, n_layers=3):
+    """Along the slanted walls (crest, chute) the wall particles follow the wall, not a
+    staircase: each lies (l + 1/2) dp from the wall for a layer l (to 2 % of dp on
+    straight runs, 15 % at the crest's bends), and every point of the wall has a
+    first-layer particle within 0.75 dp."""
+    dp = p.dp
+    _, slanted = _split_walls(g)
+    w = p.pos[:, p.kind == ParticleKind.FIXED_WALL]
+    rel = (w - np.asarray(p.origin)[:, None]) / dp - 0.5
+    on_lattice = np.all(np.abs(rel - np.round(rel)) < 1e-6, axis=0)
+    d = np.min([seg_distance(w, b) for b in slanted], axis=0)
+    by_slanted = (d < n_layers * dp) & ~on_lattice  # the lattice corner fill is checked above
+    layer = np.round(d[by_slanted] / dp - 0.5)
+    off = np.abs(d[by_slanted] / dp - 0.5 - layer)
+    assert layer.min() >= 0 and layer.max() <= n_layers - 1
+    assert np.quantile(off, 0.9) < 0.02 and off.max() < 0.15, off.max()
+    first = w[:, by_slanted][:, np.abs(d[by_slanted] - 0.5 * dp) < 0.15 * dp]
+    for a, b in slanted:
+        for f in np.linspace(0.0, 1.0, max(2, int(np.hypot(*(b - a)) / (0.25 * dp)))):
+            q = a + f * (b - a)
+            assert np.hypot(first[0] - q[0], first[1] - q[1]).min() < 0.75 * dp, q
+
+
 def test_spillway_particles(spillway):
     g = spillway
     dp = 0.005
     p, err = fluid_volume_error(g, dp)
     assert abs(err) < 0.02
     wall = check_wall_band(g, p)
+    check_conforming_layers(g, p)
     d = g.parameters["derived"]
     bed = max((b.points for b in pieces(g, "walls")), key=len)
     curve = bed[(bed[:, 0] >= -0.03) & (bed[:, 0] <= d["tangent_point"][0])]

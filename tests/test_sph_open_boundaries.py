@@ -7,12 +7,13 @@ import pytest
 
 from sph.config import SolverConfig
 from sph.neighbours import make_grid
-from sph.open_boundaries import (DEPTH, FAR, INLET, NX, OUTLET, SPEED, Inlet, OpenBoundaryError,
-                                 Outlet, buffer_particles, hydrostatic_rho, make_open_boundaries,
-                                 spec_arrays)
+from sph.open_boundaries import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
+                                 Inlet, OpenBoundaryError, Outlet, buffer_particles,
+                                 hydrostatic_rho, make_open_boundaries, spec_arrays)
 
 DP = 0.01
 LAYERS = 3
+DT = 1.0e-4  # [s] the step of a pass
 CONFIG = SolverConfig(dp=DP, c0=20.0, open_boundaries=True)
 
 
@@ -21,9 +22,9 @@ def inside_channel(p):
     return 0.0 <= p[0] <= 1.0 and 0.0 <= p[1] <= 0.2
 
 
-def specs(level=None):
+def specs(level=None, mean_speed=0.0):
     inlet = Inlet((0.0, 0.04), (0.0, 0.0), speed=2.0, surface=0.04)  # fluid on the right
-    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level)
+    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level, mean_speed=mean_speed)
     return spec_arrays([inlet], [outlet], DP, LAYERS, CONFIG.support, inside=inside_channel)
 
 
@@ -68,7 +69,7 @@ def _run_pass(state, n, inl, out):
     mass = np.zeros(2)
     s = state
     m, full = open_pass(n, s["pos"], s["vel"], s["rho"], s["mass"], s["kind"], s["body"], s["fluid"],
-                        s["vel_m1"], s["rho_m1"], s["tau"], inl, out, count, mass)
+                        s["vel_m1"], s["rho_m1"], s["tau"], inl, out, count, mass, DT)
     return m, full, count, mass
 
 
@@ -96,19 +97,29 @@ def test_pass_reports_full_arrays_instead_of_writing_past_them():
     assert full and m == 1 and s["kind"][0] == INLET and count[0] == 0
 
 
-@pytest.mark.parametrize("depth_factor", [1.0, 2.0, 0.2])
+@pytest.mark.parametrize("depth_factor", [1.0, 1.5, 0.3])
 def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor):
-    level, u_fluid = 0.1, 1.0
-    inl, out = specs(level=level)
-    # fluid in the band upstream of the outlet whose mass makes the depth depth_factor * level
-    pts = [(1.001, 0.05), (1.0 + LAYERS * DP + 0.002, 0.05), (0.99, 0.05)]
-    s = _state(pts, [0, OUTLET, 0], capacity=4)
-    s["mass"][2] = 1000.0 * CONFIG.support * level * depth_factor
-    m, full, count, _ = _run_pass(s, 3, inl, out)
+    """The column moves at Flather's radiation speed u_ext + sqrt(g / H) (d - H), with d
+    the kernel column depth of the fluid on the line one support upstream (a lattice of
+    water of depth depth_factor * H gives back that depth within half a spacing) and u_ext
+    the slow mean of the fluid's speed u_f there, relaxed by dt / (RELAX_WAVE_TIMES sqrt(H / g))."""
+    level, u_fluid, u_mean = 0.1, 1.0, 0.4
+    inl, out = specs(level=level, mean_speed=u_mean)
+    depth = depth_factor * level
+    xs, zs = np.meshgrid(np.arange(1.0 - 0.5 * DP, 1.0 - 2.2 * CONFIG.support, -DP),
+                         np.arange(0.5 * DP, depth, DP))
+    lattice = list(zip(xs.ravel(), zs.ravel()))
+    pts = [(1.001, 0.05), (1.0 + LAYERS * DP + 0.002, 0.05)] + lattice
+    s = _state(pts, [0, OUTLET] + [0] * len(lattice), capacity=len(pts) + 1)
+    s["mass"][:] = 1000.0 * DP * DP
+    m, full, count, _ = _run_pass(s, len(pts), inl, out)
     assert s["pos"][0, 0] == FAR and count[1] == 1  # arriving fluid leaves the domain
     assert s["pos"][0, 1] == pytest.approx(1.002)  # column particle back one band depth
-    flather = max(u_fluid + np.sqrt(9.81 / level) * (depth_factor - 1.0) * level, 0.0)
-    assert s["vel"][0, 1] == pytest.approx(flather)
+    c = np.sqrt(9.81 / level)
+    u_ext = u_mean + DT * c / RELAX_WAVE_TIMES * (u_fluid - u_mean)
+    assert out[0, MEAN] == pytest.approx(u_ext, rel=1e-6)
+    flather = max(u_ext + c * (depth - level), 0.0)
+    assert s["vel"][0, 1] == pytest.approx(flather, abs=c * 0.5 * DP)
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])

@@ -7,9 +7,14 @@ outlet holds the tailwater d_tail (Bélanger's sequent depth of the lossless toe
 
 Metrics over the last `window` seconds (issue 4):
 
-* ``Q_crest`` against the WES crest rating q = C He^1.5 (C = 2.18 m^0.5/s at He = Hd on a
-  high crest), within 5 %; ``Q_toe`` and ``Q_down`` against the same rating, reported
-  (they equal Q_crest once the flow is steady);
+* ``head``: the level over the crest at the head gauge (3.5 Hd upstream) against the
+  level held at the inlet, within 3 %: the level inlet's job (q ~ He^1.5, so 3 % of head
+  is 4.5 % of flow);
+* ``Q_crest`` against the WES crest rating q = C He^1.5 at the measured energy head (that
+  level plus the approach-velocity head, as a weir is rated: the flow for the head it
+  has; C = 2.18 m^0.5/s at He = Hd on a high crest),
+  within 5 %; ``Q_toe`` and ``Q_down`` against the same rating, reported (they equal
+  Q_crest once the flow is steady);
 * ``d_toe`` (the supercritical depth at the chute toe) against the lossless energy
   balance, reported; ``fr1`` there (> 1);
 * ``d2`` at the basin gauge against d_tail, reported;
@@ -24,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.analytic import froude
+from benchmarks.analytic import G, froude
 from benchmarks.metrics import Metric, flow_rate_mean, toe_position, toe_statistics
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
@@ -32,6 +37,7 @@ from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFA
                                build_spillway_chute)
 
 RATING_TOLERANCE = 0.05
+HEAD_TOLERANCE = 0.03  # q ~ He^1.5: 3 % of head is 4.5 % of flow
 JUMP_TOLERANCE = 0.10
 
 PARAMS = (
@@ -46,6 +52,15 @@ PARAMS = (
     Param("window", float, 2.0, "s", "the statistics are taken over the last window seconds",
           lo=0.0, hi=1.0e4, lo_open=True),
 )
+
+
+def measured_head(depth: float, q: float, derived: dict) -> float:
+    """Energy head on the crest from the head gauge (3.5 Hd upstream, as a weir is rated):
+    He = z_floor + h - z_crest + (q / h)^2 / (2 g), h the gauge's depth over the
+    reservoir floor and q the crest's flow rate (the approach-velocity head)."""
+    if not depth > 0:
+        return float("nan")
+    return derived["reservoir_floor_z"] + depth - derived["crest_z"] + (q / depth) ** 2 / (2.0 * G)
 
 
 class SpillwayChute(Scene):
@@ -94,10 +109,15 @@ class SpillwayChute(Scene):
         t = series.t
         t0 = t[-1] - p["window"]
         late = t >= t0
-        q_rating = d["q_rating"]
         out: dict[str, Metric] = {}
+        q_crest = flow_rate_mean(t, series.columns["Q_crest"], t0)
+        depth = float(np.mean(series.columns["head"][late]))
+        level = d["reservoir_floor_z"] + depth - d["crest_z"]  # the static head the inlet holds
+        out["head"] = Metric.against("head", level, d["head"], "m", HEAD_TOLERANCE, relative=True)
+        he = measured_head(depth, q_crest, d)
+        q_rating = p["discharge_coefficient"] * he ** 1.5 if he > 0 else float("nan")
         for name, tol in (("Q_crest", RATING_TOLERANCE), ("Q_toe", None), ("Q_down", None)):
-            qm = flow_rate_mean(t, series.columns[name], t0)
+            qm = q_crest if name == "Q_crest" else flow_rate_mean(t, series.columns[name], t0)
             out[name] = Metric.against(name, qm, q_rating, "m2/s", tol, relative=True)
         d_toe = float(np.mean(series.columns["d_toe"][late]))
         out["d_toe"] = Metric.against("d_toe", d_toe, d["d1_lossless"], "m", None, relative=True)
@@ -108,12 +128,15 @@ class SpillwayChute(Scene):
         profile = series.profile("toe")
         x = np.linspace(d["toe_x"], d["end_x"], profile.shape[1])
         toe = toe_position(x, profile, 0.5 * (d["d1_lossless"] + d["tail_depth"]))
-        drowned = np.mean(toe[late] <= x[0]) > 0.5  # deep at the chute toe: the jump sits on the chute
+        # deep at the chute toe (the jump sits on the chute) in most samples that have a
+        # toe, or no toe on the profile in most samples: no position to compare
+        found = np.isfinite(toe[late])
+        drowned = not found.any() or np.mean(toe[late][found] <= x[0]) > 0.5
         try:
             stats = toe_statistics(t, toe, t0)
         except ValueError:
             stats = None
-        if stats is None or drowned:
+        if stats is None or drowned or found.mean() < 0.5:
             # the toe is not on the basin profile (no jump, or a drowned jump up the chute):
             # its position is unknown, which is a failure, not a match with the chute toe
             out["jump_toe"] = Metric("jump_toe", float("nan"), d["toe_x"], None, "m", JUMP_TOLERANCE, False)
