@@ -278,7 +278,9 @@ def build_spillway_chute(*, hd: float = DEFAULT_HD, head: float | None = None,
         height=top, d1_lossless=d1, fr1_lossless=fr1, d2_belanger=d2_belanger,
         tail_depth=dt, outlet_level=dt, tailwater_meets_bed=w,
         inlet=dict(kind="level", level=zl, head=he, mean_speed=q / (zl - zr)),
-        outlet_mean_speed=q / dt, x_head=-3.5 * hd, x_d2=x_d2)
+        outlet_mean_speed=q / dt, x_head=-3.5 * hd, x_d2=x_d2,
+        # the water starts moving at the rated flow, as the open boundaries' mean speeds
+        initial_velocity=dict(reservoir=q / (zl - zr), tailwater=q / dt))
 
     msh = None if out_dir is None else Path(out_dir) / f"{SCENE}.msh"
     model = build_scene_model(regions, boundaries, mesh_size=mesh_size, msh_path=msh,

@@ -69,7 +69,7 @@ from geometry.particles import lattice_points
 from sph.config import SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
-from sph.probes import kernel_marginal_table
+from sph.probes import kernel_marginal_table, marginal_at
 
 FLUID, INLET, OUTLET = 0, 3, 4
 FAR = 1.0e30  # a removed particle is moved here: outside every grid
@@ -302,10 +302,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 along = rx * inlets[b, TX] + rz * inlets[b, TZ]
                 # the line runs past the segment's ends, so water above a held level counts
                 if -inlets[b, BAND] <= along <= inlets[b, LENGTH] + inlets[b, BAND]:
-                    u = off * inv_ds
-                    k = int(u)
-                    f = u - k
-                    w = mass[i] * ((1.0 - f) * table[k] + f * table[k + 1])
+                    w = mass[i] * marginal_at(table, off * inv_ds)
                     flux[b] += w * (vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ])
                     column[b] += w
         for b in range(nin):

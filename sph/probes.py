@@ -118,6 +118,14 @@ def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
     return build(n, 400)
 
 
+@numba.njit(inline="always")
+def marginal_at(table, u):
+    """W1 from `kernel_marginal_table` at u = s n / (2h) table steps, linearly interpolated."""
+    i0 = int(u)
+    f = u - i0
+    return (1.0 - f) * table[i0] + f * table[i0 + 1]
+
+
 @lru_cache(maxsize=None)
 def make_column_integral(config: SolverConfig, grid: Grid):
     """njit column(xs, zlo, zhi, pos, mass, weight, start) -> sum_j m_j w_j W1(|x - x_j|)
@@ -157,10 +165,7 @@ def make_column_integral(config: SolverConfig, grid: Grid):
                         d = abs(px - (pos[0, j] + sh))
                         if d >= support:
                             continue
-                        u = d * inv_ds
-                        i0 = int(u)
-                        f = u - i0
-                        acc += mass[j] * weight[j] * ((1.0 - f) * table[i0] + f * table[i0 + 1])
+                        acc += mass[j] * weight[j] * marginal_at(table, d * inv_ds)
             out[k] = acc
         return out
 
