@@ -326,3 +326,87 @@ def quasi_steady_time(t, x_toe, mean: float, band: float) -> float:
         return float("nan")
     idx = np.nonzero(outside)[0]
     return float(t[0]) if idx.size == 0 else float(t[idx[-1] + 1])
+
+
+# --------------------------------------------------------------------------------------
+# Free-surface fluctuations
+# --------------------------------------------------------------------------------------
+UNIFORM_RTOL = 1e-6  # sampling counts as uniform when every step is within this of the mean step
+
+
+def fluctuation_profile(depth_profile, late_mask) -> np.ndarray:
+    """Free-surface fluctuation eta' per station [m] over a statistics window.
+
+    ``eta'_k = sqrt( (1/N) sum_i (d_ik - dbar_k)^2 )``: the standard deviation (population,
+    as `toe_statistics`) of the depth d_ik of station k over the N samples i where
+    `late_mask` is true, dbar_k their mean. On a horizontal bed the depth's fluctuation
+    is the free-surface elevation's, the eta' of Murzyn & Chanson (2009), Exp. Therm.
+    Fluid Sci. 33(7) (`benchmarks.analytic.murzyn_chanson_fluctuation`). The probes'
+    depth is the clear-water depth (entrained air does not count), not the aerated
+    surface an acoustic sensor sees.
+
+    `depth_profile` has shape (n_times, n_stations), `late_mask` is boolean of shape
+    (n_times,); returns (n_stations,). A station with a NaN depth in the window gives
+    NaN there. ValueError for other shapes or fewer than 2 samples in the window.
+    """
+    d = np.asarray(depth_profile, dtype=float)
+    mask = np.asarray(late_mask)
+    if d.ndim != 2:
+        raise ValueError(f"fluctuation_profile: depth_profile must be (n_times, n_stations), got {d.shape}")
+    if mask.dtype != bool or mask.shape != (d.shape[0],):
+        raise ValueError(f"fluctuation_profile: late_mask must be boolean of shape ({d.shape[0]},), "
+                         f"got {mask.dtype} {mask.shape}")
+    if np.count_nonzero(mask) < 2:
+        raise ValueError("fluctuation_profile: fewer than 2 samples in the window (late_mask)")
+    return np.std(d[mask], axis=0)
+
+
+def amplitude_spectrum(t, signal) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided amplitude spectrum of a uniformly sampled signal: (frequencies [Hz],
+    amplitude [unit of the signal]).
+
+    The mean is removed, the signal multiplied by a periodic Hann window
+    ``w_i = 0.5 - 0.5 cos(2 pi i / N)`` and transformed (numpy.fft.rfft):
+    ``A_k = 2 |X_k| / sum_i w_i`` at ``f_k = k / (N dt)``, k = 0 .. N/2 (the zero bin and,
+    for even N, the Nyquist bin are not doubled), so a sine of amplitude a at a bin
+    frequency reads A = a there. Resolution 1 / (N dt).
+
+    `t` must be uniformly sampled: strictly increasing with every step within
+    UNIFORM_RTOL (1e-6) of the mean step, else ValueError naming `t`; `signal` must be
+    finite, of the shape of t, with at least 4 samples (ValueError naming `signal`).
+    """
+    t = _increasing("t", t)
+    y = np.asarray(signal, dtype=float)
+    if y.shape != t.shape:
+        raise ValueError(f"amplitude_spectrum: t and signal must have one shape, got {t.shape}, {y.shape}")
+    if y.size < 4:
+        raise ValueError(f"amplitude_spectrum: signal has {y.size} samples, at least 4 are needed")
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"amplitude_spectrum: signal has {int(np.count_nonzero(~np.isfinite(y)))} "
+                         "non-finite value(s)")
+    dt = np.diff(t)
+    step = float(np.mean(dt))
+    if np.max(np.abs(dt - step)) > UNIFORM_RTOL * step:
+        raise ValueError(f"amplitude_spectrum: t is not uniformly sampled (steps {dt.min():.6g} to "
+                         f"{dt.max():.6g} s); the FFT needs one time step")
+    n = y.size
+    w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+    amp = np.abs(np.fft.rfft((y - np.mean(y)) * w)) / np.sum(w)
+    amp[1:] *= 2.0
+    if n % 2 == 0:
+        amp[-1] *= 0.5
+    return np.fft.rfftfreq(n, step), amp
+
+
+def dominant_frequency(t, signal) -> float:
+    """Dominant frequency of a uniformly sampled signal [Hz]: the frequency of the
+    largest bin of its `amplitude_spectrum` (mean removed, Hann window), the zero bin
+    ignored; exact to within one bin, 1 / (N dt). Used for the free-surface frequency
+    F_fs of a jump, St_fs = F_fs d1 / v1 (Chachereau & Chanson 2011, Exp. Therm. Fluid
+    Sci. 35(6); `benchmarks.analytic.chachereau_strouhal`). ValueError as
+    `amplitude_spectrum` (non-uniform t, non-finite or too short signal), and for a
+    constant signal (no frequency dominates)."""
+    f, amp = amplitude_spectrum(t, signal)
+    if not np.max(amp[1:]) > 1e-12 * float(np.max(np.abs(np.asarray(signal, dtype=float)))):
+        raise ValueError("dominant_frequency: signal is constant over the window (no spectrum)")
+    return float(f[1 + int(np.argmax(amp[1:]))])

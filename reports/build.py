@@ -18,7 +18,7 @@ import numpy as np
 from benchmarks.metrics import rms_error
 from benchmarks.scenes import SCENES
 from geometry.series import probes_from_meta
-from reports import cost, plots, renders
+from reports import cost, jump_plots, plots, renders
 from reports.collect import SOLVER_LABEL, Case, Results, Run
 from reports.doc import Bullets, Cell, Document, Heading, Image, Para, Section, Table, fmt, missing, verdict
 
@@ -99,7 +99,7 @@ def case_section(case: Case, files_dir: Path) -> Section:
     s.add(metrics_table(case))
     s.add(*solver_comparison(case))
     s.add(Heading(3, "Time series and depth profiles", f"{case.key}-series"))
-    figures = plots.case_plots(case, files_dir)
+    figures = plots.case_plots(case, files_dir) + jump_plots.jump_plots(case, files_dir)
     if not figures:
         s.add(Para("No probe series to plot.", "note"))
     for name, caption in figures:
@@ -275,8 +275,8 @@ def missing_blocks(case: Case) -> list:
     rows = tuple((SOLVER_LABEL.get(m.solver, m.solver), m.preset or "", m.resolution or "all",
                   missing(), m.why) for m in case.missing)
     out = [Table(("solver", "preset", "resolution", "status", "why"), rows)]
-    if case.scene == "hydraulic-jump":
+    if case.scene == "hydraulic-jump" and not case.runs:
         out.append(Bullets(("Flow rate, d1/d2, Fr1/Fr2, jump-toe and roller statistics, spectra of the "
                             "free-surface fluctuation (Strouhal number vs Chachereau & Chanson) and the "
-                            "standard-deviation profile are shown once the scene has runs.",)))
+                            "standard-deviation profile are shown once the case has runs.",)))
     return out

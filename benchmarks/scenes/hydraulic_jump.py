@@ -28,19 +28,26 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   gauge and Q_down;
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
 * ``roller_length`` against Hager's correlation, reported; ``quasi_steady_time``: when
-  the toe settled within 5 % of the toe distance of its final mean, reported.
+  the toe settled within 5 % of the toe distance of its final mean, reported;
+* ``eta_max``: the largest free-surface fluctuation eta'/d1 (standard deviation of the
+  toe profile's depth) over the roller's stations, against Murzyn & Chanson (2009) at
+  the run's own Fr1, reported; ``st_fs``: the Strouhal number F d1 / v1 of the depth at
+  that station (v1 = q / d1), against Chachereau & Chanson (2011), reported (NaN when
+  the window is shorter than 8 samples or no station qualifies; see `fluctuations`).
 """
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from benchmarks.analytic import CHACHEREAU_CHANSON_CASES, belanger_d2, froude, hager_roller_length
-from benchmarks.metrics import (Metric, ap_statistics, flow_rate_mean, quasi_steady_time,
-                                roller_end, toe_position, toe_statistics)
+from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal, froude,
+                                 hager_roller_length, murzyn_chanson_fluctuation)
+from benchmarks.metrics import (Metric, ap_statistics, dominant_frequency, flow_rate_mean,
+                                fluctuation_profile, quasi_steady_time, roller_end, toe_position,
+                                toe_statistics)
 from benchmarks.scenes.base import G, Scene, Series
 from benchmarks.scenes.params import Param, fail
 from geometry.hydraulic_jump import build_hydraulic_jump
@@ -52,6 +59,8 @@ A_TOLERANCE = 0.02  # A >= 0.98
 P_TOLERANCE = 0.03
 STEADY_BAND = 0.05  # quasi-steady: the toe within 5 % of the toe distance of its mean
 PROFILE_STATIONS = 320
+ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller length is unknown
+MIN_SPECTRUM_SAMPLES = 8  # st_fs: NaN with fewer samples in the window
 
 PARAMS = (
     Param("case", int, 5, doc="Chachereau & Chanson case 1-10; 0: the flow from fr1 and d1",
@@ -169,10 +178,7 @@ class HydraulicJump(Scene):
         d2m = float(np.mean(d2_series))
         if c is not None:
             out["d2"] = Metric.against("d2", d2m, c.d2, "m", DEPTH_TOLERANCE, relative=True)
-        profile = series.profile("toe")
-        length = self.build_geometry(p, None).parameters["derived"]["channel_length"]
-        x = np.linspace(0.0, length, profile.shape[1])  # the toe profile spans the channel
-        toe = toe_position(x, profile, 0.5 * (d1_in + self.tailwater(p)))
+        x, profile, toe = self.toe_track(p, series)
         stats = toe_statistics(t, toe, t0)
         mean_profile = np.mean(profile[late], axis=0)
         d1m = jet_depth_at_toe(x, mean_profile, stats.mean)
@@ -200,7 +206,89 @@ class HydraulicJump(Scene):
         out["quasi_steady_time"] = Metric("quasi_steady_time",
                                           quasi_steady_time(t, toe, stats.mean, STEADY_BAND * xt),
                                           None, None, "s")
+        fl = self.fluctuations(p, t, x, profile, stats.mean, end - stats.mean, d1m, fr1)
+        out["eta_max"] = Metric.against("eta_max", fl.eta_max, fl.eta_max_ref, "-", None, relative=True)
+        out["st_fs"] = Metric.against("st_fs", fl.st_fs, fl.st_fs_ref, "-", None, relative=True)
         return out
+
+    def toe_track(self, p, series: Series) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(station x [m], toe depth profile (n_times, n_stations) [m], toe position per
+        time [m]): the profile spans the channel, x = 0 .. channel_length; the toe is
+        where it first exceeds (d1 + d2) / 2 (`toe_position`)."""
+        profile = series.profile("toe")
+        length = self.build_geometry(p, None).parameters["derived"]["channel_length"]
+        x = np.linspace(0.0, length, profile.shape[1])
+        return x, profile, toe_position(x, profile, 0.5 * (self.flow(p)[0] + self.tailwater(p)))
+
+    def fluctuations(self, p, t, x, profile, toe_mean: float, roller_length: float, d1: float,
+                     fr1: float) -> "JumpFluctuations":
+        """The free-surface fluctuations of the statistics window (the last `window`
+        seconds): eta' per station (`fluctuation_profile`), the station of the largest
+        eta' between the mean toe and toe + `roller_length` (toe + 8 d1 when that is not
+        a positive number), its depth series, and the references at `fr1`. `d1` is the
+        model's depth at the toe, v1 = q / d1 with the scene's q. Never raises for a
+        short window or a missing toe: the values are NaN then."""
+        t = np.asarray(t, float)
+        late = t >= t[-1] - p["window"]
+        q = self.flow(p)[2]
+        try:
+            eta = fluctuation_profile(profile, late)
+        except ValueError:
+            eta = np.full(np.shape(profile)[1], np.nan)
+        ok = math.isfinite(d1) and d1 > 0 and math.isfinite(toe_mean)
+        length = roller_length if math.isfinite(roller_length) and roller_length > 0 \
+            else ROLLER_FALLBACK * d1
+        lo, hi = toe_mean, toe_mean + length
+        inside = np.nonzero((x >= lo) & (x <= hi) & np.isfinite(eta))[0] if ok else np.array([], int)
+        k = int(inside[np.argmax(eta[inside])]) if inside.size else None
+        signal = None if k is None else np.asarray(profile, float)[late, k]
+        v1 = q / d1 if ok else float("nan")
+        f_peak = float("nan")
+        if signal is not None and signal.size >= MIN_SPECTRUM_SAMPLES:
+            try:
+                f_peak = dominant_frequency(t[late], signal)
+            except ValueError:  # non-uniform output times, NaN depths, a constant signal
+                pass
+        eta_ref = float(murzyn_chanson_fluctuation(fr1)) if math.isfinite(fr1) and fr1 > 1.0 else float("nan")
+        try:
+            st_ref = float(chachereau_strouhal(fr1))
+        except ValueError:  # Fr1 outside the fitted 2.4-6.5
+            st_ref = float("nan")
+        return JumpFluctuations(x=np.asarray(x, float), eta=eta, d1=d1, v1=v1, roller=(lo, hi), station=k,
+                                t=t[late], signal=signal, frequency=f_peak, eta_max_ref=eta_ref,
+                                st_fs_ref=st_ref)
+
+
+class JumpFluctuations(NamedTuple):
+    """`HydraulicJump.fluctuations`: what ``eta_max`` and ``st_fs`` are computed from
+    (and the report plots)."""
+
+    x: np.ndarray  # profile stations [m]
+    eta: np.ndarray  # eta' per station over the window [m]
+    d1: float  # the model's depth at the toe [m]
+    v1: float  # q / d1 [m/s]
+    roller: tuple[float, float]  # the stations searched for the peak, x from .. to [m]
+    station: int | None  # index of the largest eta' there (None: none)
+    t: np.ndarray  # the window's times [s]
+    signal: np.ndarray | None  # the depth at `station` over the window [m]
+    frequency: float  # its dominant frequency F [Hz] (NaN: not measured)
+    eta_max_ref: float  # Murzyn & Chanson (2009) (eta'/d1)max at Fr1
+    st_fs_ref: float  # Chachereau & Chanson (2011) St_fs at Fr1 (NaN outside 2.4-6.5)
+
+    @property
+    def eta_max(self) -> float:
+        """max eta' / d1 over the roller's stations."""
+        return float("nan") if self.station is None else float(self.eta[self.station] / self.d1)
+
+    @property
+    def st_fs(self) -> float:
+        """F d1 / v1."""
+        return float(self.frequency * self.d1 / self.v1)
+
+    @property
+    def frequency_ref(self) -> float:
+        """Chachereau & Chanson's F = St_fs v1 / d1 [Hz]."""
+        return float(self.st_fs_ref * self.v1 / self.d1) if self.d1 > 0 else float("nan")
 
 
 def jet_depth_at_toe(x, mean_profile, toe_mean: float, rise: float = 1.25) -> float:
