@@ -365,7 +365,9 @@ def amplitude_spectrum(t, signal) -> tuple[np.ndarray, np.ndarray]:
     """One-sided amplitude spectrum of a uniformly sampled signal: (frequencies [Hz],
     amplitude [unit of the signal]).
 
-    The mean is removed, the signal multiplied by a periodic Hann window
+    The least-squares line is removed (the mean, and a slow drift such as a jump toe
+    moving through the window, which otherwise fills the lowest bin), the signal
+    multiplied by a periodic Hann window
     ``w_i = 0.5 - 0.5 cos(2 pi i / N)`` and transformed (numpy.fft.rfft):
     ``A_k = 2 |X_k| / sum_i w_i`` at ``f_k = k / (N dt)``, k = 0 .. N/2 (the zero bin and,
     for even N, the Nyquist bin are not doubled), so a sine of amplitude a at a bin
@@ -391,7 +393,8 @@ def amplitude_spectrum(t, signal) -> tuple[np.ndarray, np.ndarray]:
                          f"{dt.max():.6g} s); the FFT needs one time step")
     n = y.size
     w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
-    amp = np.abs(np.fft.rfft((y - np.mean(y)) * w)) / np.sum(w)
+    trend = np.polyval(np.polyfit(t - t[0], y, 1), t - t[0])
+    amp = np.abs(np.fft.rfft((y - trend) * w)) / np.sum(w)
     amp[1:] *= 2.0
     if n % 2 == 0:
         amp[-1] *= 0.5
@@ -400,7 +403,7 @@ def amplitude_spectrum(t, signal) -> tuple[np.ndarray, np.ndarray]:
 
 def dominant_frequency(t, signal) -> float:
     """Dominant frequency of a uniformly sampled signal [Hz]: the frequency of the
-    largest bin of its `amplitude_spectrum` (mean removed, Hann window), the zero bin
+    largest bin of its `amplitude_spectrum` (line removed, Hann window), the zero bin
     ignored; exact to within one bin, 1 / (N dt). Used for the free-surface frequency
     F_fs of a jump, St_fs = F_fs d1 / v1 (Chachereau & Chanson 2011, Exp. Therm. Fluid
     Sci. 35(6); `benchmarks.analytic.chachereau_strouhal`). ValueError as

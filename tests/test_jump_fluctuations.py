@@ -65,10 +65,23 @@ def test_amplitude_spectrum_reads_a_bin_centred_sine_amplitude():
     f0 = 25 / (n * dt)  # on bin 25
     f, a = m.amplitude_spectrum(t, 3.0 + 0.7 * np.cos(2 * np.pi * f0 * t))
     assert f.size == n // 2 + 1 and f[1] == pytest.approx(1 / (n * dt)) and f[-1] == pytest.approx(0.5 / dt)
+    # the least-squares line of a whole number of periods is nearly flat (its small slope
+    # puts < 0.4 % of the amplitude into the lowest bins); the peak reads back exactly
     assert a[25] == pytest.approx(0.7, rel=1e-9)
-    assert a[0] == pytest.approx(0.0, abs=1e-12)  # mean removed
-    assert np.all(np.delete(a, [24, 25, 26]) < 1e-9)  # the Hann window spreads into the neighbours only
+    assert a[0] == pytest.approx(0.0, abs=1e-4)  # mean removed
+    assert np.all(np.delete(a, [24, 25, 26]) < 0.005 * 0.7)  # Hann: spread into the neighbours
     assert m.dominant_frequency(t, 3.0 + 0.7 * np.cos(2 * np.pi * f0 * t)) == pytest.approx(f0)
+
+
+def test_a_drift_does_not_hide_the_oscillation():
+    """A toe drifting through the window adds a ramp to every station's depth; the line is
+    removed before the transform, so the oscillation stays the dominant frequency (with
+    the mean alone removed, a ramp of 0.3 over the window outweighs a 0.02 sine)."""
+    dt, n = 0.05, 51
+    t = dt * np.arange(n)
+    f0 = 2.8
+    y = 0.15 + 0.3 * t / t[-1] + 0.02 * np.sin(2 * np.pi * f0 * t)
+    assert abs(m.dominant_frequency(t, y) - f0) <= 1.0 / (n * dt)
 
 
 def test_spectrum_bad_input_raises_naming_the_field():
