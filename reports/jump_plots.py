@@ -49,6 +49,17 @@ def _loaded(case: Case) -> list[tuple[Run, np.ndarray, dict, dict]]:
     return out
 
 
+def _finish(case: Case, fig, ax, xlabel: str, ylabel: str, title: str, files_dir: Path, name: str,
+            caption: str, legend_size: int = 7) -> tuple[str, str]:
+    """Labels, grid, legend and title of a one-axes figure, saved as CASE-jump-NAME.png."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=legend_size)
+    ax.set_title(f"{case.title}: {title}", fontsize=10)
+    return _save(fig, files_dir, f"{case.key}-jump-{name}.png"), caption
+
+
 def flow_plot(case: Case, loaded, files_dir: Path):
     runs = [(r, t, c, d) for r, t, c, d in loaded if "Q_up" in c and "Q_down" in c]
     if not runs:
@@ -87,14 +98,9 @@ def toe_plot(case: Case, loaded, files_dir: Path):
     ax.axhspan((1 - TOE_TOLERANCE) * xt, (1 + TOE_TOLERANCE) * xt, color="k", alpha=0.08,
                label=f"+-{TOE_TOLERANCE:.0%}")
     ax.axhline(xt, color="k", linestyle=":", label=f"toe in the flume, {xt:g} m")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("jump toe x [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{case.title}: jump-toe position", fontsize=10)
-    return (_save(fig, files_dir, f"{case.key}-jump-toe.png"),
-            "Toe: the first station of the depth profile above (d1 + d2) / 2. toe_mean is judged "
-            "within the band over the last `window` seconds.")
+    return _finish(case, fig, ax, "t [s]", "jump toe x [m]", "jump-toe position", files_dir, "toe",
+                   "Toe: the first station of the depth profile above (d1 + d2) / 2. toe_mean is judged "
+                   "within the band over the last `window` seconds.", legend_size=8)
 
 
 def _fluctuations(loaded):
@@ -125,16 +131,13 @@ def fluctuation_plot(case: Case, flucts, files_dir: Path):
             ax.plot([fl.x[fl.station]], [fl.eta_max_ref], linestyle="none", marker=MARKER.get(run.solver, "^"),
                     mfc="none", mec=style(run)["color"], mew=1.5, ms=8,
                     label=f"Murzyn & Chanson (2009) at Fr1 = {_value(run, 'fr1'):.3g} ({run.label})")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("eta' / d1")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(f"{case.title}: free-surface fluctuation (standard deviation of the depth)", fontsize=10)
-    return (_save(fig, files_dir, f"{case.key}-jump-fluctuation.png"),
-            "eta': standard deviation of each station's clear-water depth over the run's last `window` "
-            "seconds, over the run's own d1 at the toe. Open markers: (eta'/d1)max = 0.116 (Fr1 - 1)^1.235 "
-            "at the run's Fr1, placed at the station of its largest eta' in the roller (eta_max). A toe "
-            "that moves during the window adds its travel to eta'.")
+    return _finish(
+        case, fig, ax, "x [m]", "eta' / d1", "free-surface fluctuation (standard deviation of the depth)",
+        files_dir, "fluctuation",
+        "eta': standard deviation of each station's clear-water depth over the run's last `window` "
+        "seconds, over the run's own d1 at the toe. Open markers: (eta'/d1)max = 0.116 (Fr1 - 1)^1.235 "
+        "at the run's Fr1, placed at the station of its largest eta' in the roller (eta_max). A toe "
+        "that moves during the window adds its travel to eta'.")
 
 
 def spectrum_plot(case: Case, flucts, files_dir: Path):
@@ -158,15 +161,12 @@ def spectrum_plot(case: Case, flucts, files_dir: Path):
             ax.plot([fl.frequency_ref], [float(np.max(amp[1:])) / fl.d1], linestyle="none",
                     marker=MARKER.get(run.solver, "^"), mfc="none", mec=kw["color"], mew=1.5, ms=8,
                     label=f"Chachereau & Chanson F = {fl.frequency_ref:.3g} Hz ({run.label})")
-    ax.set_xlabel("f [Hz]")
-    ax.set_ylabel("amplitude / d1")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(f"{case.title}: free-surface spectrum at the station of largest eta'", fontsize=10)
-    return (_save(fig, files_dir, f"{case.key}-jump-spectrum.png"),
-            "One-sided amplitude spectrum (mean removed, Hann window) of the depth over the last `window` "
-            "seconds at the station of eta_max; resolution 1 / window. Dotted: F = St_fs v1 / d1 with "
-            "St_fs = 0.143 exp(-0.27 Fr1) at the run's Fr1 and v1 = q / d1. st_fs is the peak's F d1 / v1.")
+    return _finish(
+        case, fig, ax, "f [Hz]", "amplitude / d1", "free-surface spectrum at the station of largest eta'",
+        files_dir, "spectrum",
+        "One-sided amplitude spectrum (least-squares line removed, Hann window) of the depth over the "
+        "last `window` seconds at the station of eta_max; resolution 1 / window. Dotted: F = St_fs v1 / d1 "
+        "with St_fs = 0.143 exp(-0.27 Fr1) at the run's Fr1 and v1 = q / d1. st_fs is the peak's F d1 / v1.")
 
 
 def jump_plots(case: Case, files_dir: Path) -> list[tuple[str | None, str]]:
