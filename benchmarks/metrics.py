@@ -264,6 +264,68 @@ def flow_rate_mean(t, q, t0: float, t1: float | None = None) -> float:
     return float(np.sum(0.5 * (qq[1:] + qq[:-1]) * np.diff(tt)) / (t1 - t0))
 
 
+def counted_flow_rate(t, volume, t0: float, t1: float | None = None) -> float:
+    """Mean flow rate over [t0, t1] from the cumulative volume V(t) of the particles
+    counted through a section (sph.flow_count; the thesis's particle counting):
+    (V(t1) - V(t0)) / (t1 - t0), V interpolated linearly to the window's ends [m^2/s].
+    ValueError if the window is outside the series."""
+    t = _increasing("t", t)
+    v = np.asarray(volume, float)
+    t1 = t[-1] if t1 is None else t1
+    if v.shape != t.shape or not (t[0] <= t0 < t1 <= t[-1]):
+        raise ValueError(f"counted_flow_rate: window [{t0:g}, {t1:g}] not inside [{t[0]:g}, {t[-1]:g}] "
+                         f"or volume shape {v.shape} is not that of t {t.shape}")
+    return float((np.interp(t1, t, v) - np.interp(t0, t, v)) / (t1 - t0))
+
+
+def counted_flows(t, columns, sections, reference: float, t0: float) -> dict[str, "Metric"]:
+    """``<section>_count`` metrics (reported, against `reference`) for every section whose
+    counted volume ``<section>:volume`` is among `columns`; none for a solver that does
+    not count particles."""
+    out = {}
+    for name in sections:
+        volume = columns.get(f"{name}:volume")
+        if volume is not None:
+            key = f"{name}_count"
+            out[key] = Metric.against(key, counted_flow_rate(t, volume, t0), reference, "m2/s", None,
+                                      relative=True)
+    return out
+
+
+def storage_rate(t, x_stations, depth_profile, x0: float, x1: float, t0: float,
+                 t1: float | None = None) -> float:
+    """Mean rate of change of the water stored between two sections over [t0, t1]:
+
+        dV/dt = (V(t1) - V(t0)) / (t1 - t0),   V(t) = integral_{x0}^{x1} d(x, t) dx,
+
+    d the depth profile (trapezoidal rule over the stations, the profile interpolated to
+    x0 and x1; V interpolated linearly in time to the window's ends). Per unit width,
+    m^2/s. Continuity over the window says Q_in - Q_out = dV/dt: a jump that is still
+    moving stores or releases water, and the outflow differs from the inflow by it.
+    ValueError for a window or sections outside the series."""
+    t = _increasing("t", t)
+    x = _increasing("x_stations", x_stations)
+    d = np.asarray(depth_profile, float)
+    if d.shape != (t.size, x.size):
+        raise ValueError(f"depth_profile must have shape (len(t), len(x)) = {(t.size, x.size)}, "
+                         f"got {d.shape}")
+    t1 = t[-1] if t1 is None else t1
+    if not (t[0] <= t0 < t1 <= t[-1]):
+        raise ValueError(f"storage_rate: window [{t0:g}, {t1:g}] not inside [{t[0]:g}, {t[-1]:g}]")
+    if not (x[0] <= x0 < x1 <= x[-1]):
+        raise ValueError(f"storage_rate: sections [{x0:g}, {x1:g}] not inside [{x[0]:g}, {x[-1]:g}]")
+    inside = (x > x0) & (x < x1)
+    xs = np.concatenate(([x0], x[inside], [x1]))
+
+    def volume(k: int) -> float:
+        row = np.nan_to_num(d[k], nan=0.0)
+        ds = np.concatenate(([np.interp(x0, x, row)], row[inside], [np.interp(x1, x, row)]))
+        return float(np.sum(0.5 * (ds[1:] + ds[:-1]) * np.diff(xs)))
+
+    v = np.array([volume(k) for k in range(t.size)])
+    return float((np.interp(t1, t, v) - np.interp(t0, t, v)) / (t1 - t0))
+
+
 # --------------------------------------------------------------------------------------
 # Hydraulic jumps
 # --------------------------------------------------------------------------------------

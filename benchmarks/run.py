@@ -12,7 +12,9 @@ from benchmarks.scenes import RunSpec, SceneError, Series
 from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
 from benchmarks.summary import now, write_summary
 from geometry.model import BoundaryKind
+from geometry.probes import FlowSection
 from geometry.series import read_series
+from sph.config import Integrator
 
 
 def solver_params(solver: str):
@@ -51,6 +53,9 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
         geometry = scene.build_geometry(spec.params, out / "geometry")
         if geometry.boundaries_of(BoundaryKind.INLET, BoundaryKind.OUTLET):
             config = dataclasses.replace(config, open_boundaries=True)  # buffer zones (sph.open_boundaries)
+        sections = sum(isinstance(p, FlowSection) for p in geometry.probes)
+        if sections and config.integrator is Integrator.SYMPLECTIC:  # particle counts (sph.flow_count)
+            config = dataclasses.replace(config, count_sections=sections)
         record = _run_sph(spec, geometry, config, out, progress, resume, checkpoint_interval)
     else:
         geometry = scene.build_geometry(spec.params, out / "geometry")

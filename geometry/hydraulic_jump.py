@@ -35,7 +35,9 @@ in ``parameters["derived"]``, the geometry holds no velocity. The rest is ``air`
 Tailwater control
 -----------------
 ``outlet``: the whole downstream end (L, 0)-(L, channel_height) is the OUTLET ``outlet``;
-the level d2 it holds is ``parameters["derived"]["outlet_level"]``.
+the level d2 it holds is ``parameters["derived"]["outlet_level"]``; in the inflow layout,
+where q is prescribed, ``outlet_speed_known`` says the outlet passes q at that level (an
+SPH outlet then keeps its external speed at q / d2, see sph.open_boundaries).
 ``weir``: a sill [L - weir_length, L] x [0, weir_height] on the bed at the downstream end;
 the water leaves over it through the OUTLET ``outlet`` (L, weir_height)-(L,
 channel_height). The default weir height holds d2 with critical flow on a broad crest:
@@ -310,6 +312,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         inlet=(dict(kind="level", level=H, velocity=qq / H) if tank and tank_inflow else
                None if tank else dict(kind="velocity", depth=d1, velocity=v1)),
         outlet_level=d2 if tailwater == "outlet" else None, outlet_mean_speed=qq / d2,
+        outlet_speed_known=not tank,  # the inflow layout prescribes q: the outlet passes q / d2
         weir_height=w if tailwater == "weir" else None,
         weir_length=wl if tailwater == "weir" else None,
         initial_velocity=dict(supercritical=v1, tailwater=qq / d2),

@@ -94,6 +94,11 @@ class SolverConfig:
     body_force_x: float = 0.0  # uniform body force per unit mass along x [m/s^2] (channel flows)
     no_slip: bool = True  # Adami walls: extrapolated wall velocity for no-slip (False: free slip)
     open_boundaries: bool = False  # inlet/outlet buffer zones (sph.open_boundaries) are built
+    # absorbing layer ahead of every held-level outlet, its length in held depths H (0: none;
+    # sph.open_boundaries `absorb`); built only with open_boundaries
+    outlet_sponge: float = 0.0
+    # vertical flow sections whose particle crossings the step counts (sph.flow_count; 0: none)
+    count_sections: int = 0
     float32: bool = False
 
     def __post_init__(self) -> None:
@@ -118,7 +123,7 @@ class SolverConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 _fail(name, value, "a finite number > 0")
-        non_negative = ("alpha", "nu", "delta", "xsph_eps", "gravity", "periodic_x")
+        non_negative = ("alpha", "nu", "delta", "xsph_eps", "gravity", "periodic_x", "outlet_sponge")
         if not isinstance(self.body_force_x, (int, float)) or not math.isfinite(self.body_force_x):
             _fail("body_force_x", self.body_force_x, "a finite number")
         for name in non_negative:
@@ -135,6 +140,11 @@ class SolverConfig:
             _fail("delta", self.delta, "0 <= delta <= 1")
         if not isinstance(self.shepard_every, int) or self.shepard_every < 0:
             _fail("shepard_every", self.shepard_every, "an integer >= 0 (0 switches it off)")
+        if not isinstance(self.count_sections, int) or self.count_sections < 0:
+            _fail("count_sections", self.count_sections, "an integer >= 0")
+        if self.count_sections and self.integrator is not Integrator.SYMPLECTIC:
+            _fail("count_sections", self.count_sections,
+                  "0 with the Verlet integrator (counting needs the symplectic start-of-step positions)")
         if not isinstance(self.verlet_euler_every, int) or self.verlet_euler_every < 1:
             _fail("verlet_euler_every", self.verlet_euler_every, "an integer >= 1")
 

@@ -154,7 +154,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
                         )
                         ax += tx
                         az += tz
-                        vj = mj * inv_rho[j] * f
+                        vj = mj * inv_rho[j] * f * fj  # fluid neighbours only (see sph.sps)
                         gxx -= vj * dvx * dx
                         gxz -= vj * dvx * dz
                         gzx -= vj * dvz * dx

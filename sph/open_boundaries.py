@@ -48,6 +48,18 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
   the roller's WCSPH pressure runs a few hundred Pa above hydrostatic and pushes the
   column out.)
 
+Absorbing layer (``config.outlet_sponge`` > 0): a held level is a node of the surface
+elevation, so a surface wave that reaches it is reflected whole (measured on case 5 with
+the fluid-only SPS gradient: a standing pattern of wavelength ~0.4 m and depth standard
+deviation 0.02-0.04 m along the tailwater). Ahead of every held outlet, over a length
+L = outlet_sponge H, the velocity component along the segment (the vertical one for a
+vertical outlet) is damped each step, a sponge layer (Israeli & Orszag 1981, J. Comput.
+Phys. 41, 115-135) with a quadratic ramp,
+    v_t <- v_t exp(-beta r^2 dt),   r = 1 - s / L,   beta = SPONGE_RATE sqrt(g / H),
+s the distance upstream of the segment: waves lose their orbital motion on the way in
+(and on the way back), the mean flow through the outlet, normal to the segment, is not
+touched.
+
 Storage: particles are appended after the active ones and removed by moving them out of
 the grid (they sort past the active range at the next neighbour update). When the arrays
 are full, the pass stops adding and reports it; the caller grows the arrays (amortised
@@ -78,9 +90,11 @@ NO_LEVEL = -1.0e30
 # columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets)
 # MEAN: the slow mean normal speed of the fluid at a level inlet / held outlet (Flather's
 # external velocity, see `level_speeds`)
-P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, MEAN = range(13)
-N_COLUMNS = 13
+# MEAN_FIXED: 1 keeps MEAN at its given value (a held outlet whose flow is known)
+P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, MEAN, MEAN_FIXED = range(14)
+N_COLUMNS = 14
 RELAX_WAVE_TIMES = 40.0  # MEAN relaxes over this many sqrt(H / g) of the held depth H
+SPONGE_RATE = 2.0  # beta of the absorbing layer at the segment, in sqrt(g / H)
 
 
 class OpenBoundaryError(ValueError):
@@ -106,12 +120,15 @@ class Inlet:
 class Outlet:
     """Outflow through the straight segment q0-q1; `level` [m] holds a tailwater column of
     that height (None: free outflow, the fluid's state extrapolated); `mean_speed` as for
-    a level inlet."""
+    a level inlet; `mean_fixed`: the flow the outlet must pass is known (the inflow is
+    prescribed), so Flather's external velocity stays at `mean_speed` = q / level
+    instead of following the fluid."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
     level: float | None = None
     mean_speed: float = 0.0
+    mean_fixed: bool = False
 
 
 def _frame(p0, p1, inside, name: str):
@@ -145,14 +162,18 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
         p0, t, n, length = _frame(b.p0, b.p1, inside, "inlet")
         inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp,
                   0.0 if level else b.speed, b.surface, 1.0 if level else 0.0, band,
-                  _mean_speed(b.mean_speed, "inlet")]
+                  _mean_speed(b.mean_speed, "inlet"), 0.0]
     out = np.zeros((len(outlets), N_COLUMNS))
     for k, b in enumerate(outlets):
         p0, t, n, length = _frame(b.p0, b.p1, inside, "outlet")
         level = NO_LEVEL if b.level is None else float(b.level)
         mode = 0.0 if b.level is None else 1.0
+        if b.mean_fixed and not (b.level is not None and b.mean_speed > 0.0):
+            raise OpenBoundaryError(f"outlet mean_fixed=True is not allowed with level={b.level!r}, "
+                                    f"mean_speed={b.mean_speed!r}: it needs a held level and the "
+                                    "speed q / level > 0")
         out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp, 0.0, level, mode, band,
-                  _mean_speed(b.mean_speed, "outlet")]
+                  _mean_speed(b.mean_speed, "outlet"), 1.0 if b.mean_fixed else 0.0]
     return inl, out
 
 
@@ -274,7 +295,10 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         H the held depth over the segment's foot, d the depth on the measuring line one
         band (one kernel support) inside the fluid, and u_ext (column MEAN) the *slow*
         mean of the fluid's normal velocity u_f on that line, relaxed every step,
-            u_ext += dt / T (u_f - u_ext),     T = 40 sqrt(H / g) (5.5 s at d2 = 0.187 m):
+            u_ext += dt / T (u_f - u_ext),     T = 40 sqrt(H / g) (5.5 s at d2 = 0.187 m),
+        or u_ext = q / H held fixed where the flow is known (MEAN_FIXED: the jump's
+        outlet when the inflow is prescribed -- the slow mean then chased the jump's own
+        storage changes, and the case-5 tailwater settled 4 % under its level at 10 s):
         a long wave leaving through the boundary (u' = -+ sqrt(g / H) eta) then passes
         out (Flather), and in a steady state u_ext = u_f = U, so d = H. With the
         instantaneous u_f for u_ext the boundary moved at twice the wave's velocity and
@@ -310,16 +334,47 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 continue
             foot = min(inlets[b, P0Z], inlets[b, P0Z] + inlets[b, LENGTH] * inlets[b, TZ])
             held = max(inlets[b, SURFACE] - foot, 1.0e-12)
-            if column[b] > 0.0:
+            if column[b] > 0.0 and inlets[b, MEAN_FIXED] == 0.0:
                 relax = min(dt * sqrt_g / (RELAX_WAVE_TIMES * math.sqrt(held)), 1.0)
                 inlets[b, MEAN] += relax * (flux[b] / column[b] - inlets[b, MEAN])
             depth = column[b] * inv_rho0
             u = inlets[b, MEAN] + side * sqrt_g / math.sqrt(held) * (held - depth)
             inlets[b, SPEED] = max(u, 0.0)
 
+    sponge_on = config.outlet_sponge > 0.0
+    sponge_length = config.outlet_sponge
+
+    @numba.njit(parallel=True)
+    def absorb(n, pos, vel, kind, outlets, dt):
+        """The absorbing layer of the module docstring ahead of every held outlet."""
+        for b in range(outlets.shape[0]):
+            if outlets[b, LEVEL_MODE] != 1.0:
+                continue
+            foot = min(outlets[b, P0Z], outlets[b, P0Z] + outlets[b, LENGTH] * outlets[b, TZ])
+            held = max(outlets[b, SURFACE] - foot, 1.0e-12)
+            length = sponge_length * held
+            beta = SPONGE_RATE * sqrt_g / math.sqrt(held)
+            tx = outlets[b, TX]
+            tz = outlets[b, TZ]
+            for i in numba.prange(n):
+                if kind[i] != FLUID:
+                    continue
+                rx = pos[0, i] - outlets[b, P0X]
+                rz = pos[1, i] - outlets[b, P0Z]
+                s = -(rx * outlets[b, NX] + rz * outlets[b, NZ])
+                along = rx * tx + rz * tz
+                if s <= 0.0 or s >= length or along < -length or along > outlets[b, LENGTH] + length:
+                    continue
+                r = 1.0 - s / length
+                vt = (vel[0, i] * tx + vel[1, i] * tz) * (1.0 - math.exp(-beta * r * r * dt))
+                vel[0, i] -= vt * tx
+                vel[1, i] -= vt * tz
+
     @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
                   inlets, outlets, ob_count, ob_mass, dt):
+        if sponge_on:
+            absorb(n, pos, vel, kind, outlets, dt)
         capacity = pos.shape[1]
         full = False
         m = n
@@ -421,7 +476,8 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
     foam_cases.case.open_boundaries) read it: ``inlet = {"kind": "velocity", "depth": d1,
     "velocity": v1}`` or ``{"kind": "level", "level": H, "velocity": q / H}`` (or
     ``"mean_speed"`` instead of ``"velocity"``), ``outlet_level`` (None: extrapolated
-    outflow), ``outlet_mean_speed`` (q / level) and ``initial_velocity = {region: vx}``.
+    outflow), ``outlet_mean_speed`` (q / level), ``outlet_speed_known`` (the flow is
+    prescribed upstream: u_ext stays q / level) and ``initial_velocity = {region: vx}``.
     """
     from geometry.model import BoundaryKind  # noqa: PLC0415
 
@@ -445,11 +501,12 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
                 inlets.append(Inlet(tuple(a), tuple(c), speed, surface, mean))
     level = derived.get("outlet_level")
     out_mean = float(derived.get("outlet_mean_speed", 0.0))
+    out_fixed = bool(derived.get("outlet_speed_known", False))
     for b in geometry.boundaries_of(BoundaryKind.OUTLET):
         pts = np.asarray(b.points, float)
         for a, c in zip(pts[:-1], pts[1:]):
             outlets.append(Outlet(tuple(a), tuple(c), None if level is None else float(level),
-                                  out_mean))
+                                  out_mean, out_fixed and level is not None))
     velocity = tuple((name, (float(v), 0.0)) for name, v in (derived.get("initial_velocity") or {}).items())
     return tuple(inlets), tuple(outlets), velocity
 

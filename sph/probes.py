@@ -18,6 +18,9 @@
 * Flow section: the flow rate per unit width through the vertical line at x, the same
   column integral weighted by the velocity, q = int (rho u)_I dz / rho0
   = sum_j m_j u_j W1(|x - x_j|) / rho0 [m^2/s] -- OpenFOAM's int alpha.water U_x dz.
+* Counted flow (with ``config.count_sections``): ``<section>:volume``, the cumulative
+  volume of the particles that crossed the section (sph.flow_count, the thesis's
+  particle counting).
 * Pressure sensor: Shepard-normalised interpolation of the fluid pressure,
   P(x) = sum_j P_j V_j W / sum_j V_j W over fluid neighbours, V_j = m_j / rho_j;
   0 when no fluid is within the kernel support.
@@ -224,7 +227,13 @@ class ProbeSampler:
     @property
     def names(self) -> list[str]:
         return ([name for name, *_ in self.lines] + [name for name, *_ in self.flows]
-                + [name for name, *_ in self.sensors])
+                + [name for name, *_ in self.sensors] + self.volume_names)
+
+    @property
+    def volume_names(self) -> list[str]:
+        """`<section>:volume`: the cumulative volume of the particles counted through each
+        flow section (sph.flow_count), when the step counts them."""
+        return [f"{name}:volume" for name, *_ in self.flows] if self.config.count_sections else []
 
     def sample(self, state, n: int) -> dict[str, float]:
         """Depth [m] of every gauge/profile station, flow rate [m^2/s] of every section
@@ -241,6 +250,8 @@ class ProbeSampler:
                                state["fluid"] * state["vel"][0], state["start"])
             for k, (name, *_rest) in enumerate(self.flows):
                 values[name] = float(flux[k]) * inv_rho0
+        for name, volume in zip(self.volume_names, state["section_volume"]):
+            values[name] = float(volume)
         if self.points.shape[1] == 0:
             return values
         out = self.interp(self.points, state["pos"], state["mass"], state["rho"],

@@ -32,11 +32,13 @@ import numpy as np
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import ParticleKind, points_in_polygon, sample_particles
+from geometry.probes import FlowSection
 from geometry.series import SeriesWriter, atomic_write, probe_to_dict
 from sph.checkpoint import DEFAULT_INTERVAL_S, Checkpointer, fingerprint, lattice_hash
 from sph.config import SolverConfig
 from sph.diagnostics import HealthCheck
 from sph.energy import EnergyMonitor, MonitorLog
+from sph.flow_count import section_array
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
@@ -185,6 +187,8 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     state = allocate_state(config, grid, pos, kind, body, rho, capacity=capacity, vel=vel)
     if open_specs is not None:
         state.arrays["inlets"], state.arrays["outlets"] = open_specs
+    if config.count_sections:
+        state.arrays["sections"] = _count_sections(geometry, config)
     n = state.n
     n_fluid = int(np.sum(kind == 0))
     plan = make_step(config, grid)
@@ -334,6 +338,15 @@ def _open_specs(geometry: SceneGeometry, config: SolverConfig, options: RunOptio
     layers = int(math.ceil(config.support / config.dp - 1e-9))
     return spec_arrays(options.inlets, options.outlets, config.dp, layers, config.support,
                        inside=lambda p: bool(container.contains_point(p)))
+
+
+def _count_sections(geometry: SceneGeometry, config: SolverConfig) -> np.ndarray:
+    """The (x, z0, z1) of the scene's flow sections, in probe order, for sph.flow_count."""
+    flows = [p for p in geometry.probes if isinstance(p, FlowSection)]
+    if len(flows) != config.count_sections:
+        raise ValueError(f"count_sections={config.count_sections} is not allowed: the scene has "
+                         f"{len(flows)} flow sections")
+    return section_array([(p.x, p.z0, p.z1) for p in flows])
 
 
 def _touches_wall(geometry: SceneGeometry):

@@ -8,6 +8,18 @@ The velocity gradient is gathered in the force loop itself,
   grad v_i = -sum_j (m_j / rho_j) v_ij (x) grad_i W_ij,
 and the stress is updated from it after the loop (lagged by one force evaluation, as in
 DualSPHysics). Only a scene that asks for SPS gets these arrays and this pass.
+
+The sum runs over *fluid* neighbours only: wall particles (Adami's extrapolated no-slip
+velocity 2 v_w - v~, or DBC's resting velocity) are left out of grad v. The momentum
+equation's laminar term still sees them (the wall's shear stress is kept), but the
+eddy viscosity of a particle next to the bed is not built from the unresolved jump of
+the velocity across the wall: Smagorinsky's nu_t = (C_s Dl)^2 |S| knows no wall and,
+fed that jump, puts its largest eddy viscosity at the bed, where the true one
+vanishes (van Driest 1956 damps it as (1 - exp(-y+/A+))^2; Moin & Kim 1982). Measured
+on Chachereau & Chanson case 5 (ci, inflow 0.036 m at the gate): with the wall pairs
+the jet thickened to d1 = 0.048 m at the toe (+8 % on the measured 0.0444 m), Fr1 fell
+to 2.80 (3.19 measured) and the toe sat at 1.24 m instead of 1.5 m; without them
+d1 = 0.0446 m, Fr1 3.17, toe 1.49-1.57 m.
 """
 from __future__ import annotations
 

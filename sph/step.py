@@ -7,10 +7,12 @@ njit `advance` that runs steps until a stop time, with no Python in between:
     [outlet state]     outlet buffer velocity/density from the fluid (open boundaries)
     interactions       eos [-> Adami wall state -> eos] -> gather loop (-> SPS stress)
     time step          dt = Ct min(dt_f, dt_cv)
+    [flow count]       particles through the flow sections (after the corrector)
     body motion        prescribed gate velocity for this step
     update             symplectic predictor, eos, interactions, corrector  |  Verlet
     filter             Shepard every N steps (only when asked for)
-    [open pass]        inlet/outlet conversions, buffer recycling, removal
+    [open pass]        [absorbing layer ahead of held outlets,] inlet/outlet conversions,
+                       buffer recycling, removal
 
 Each optional stage is a closure constant: a configuration without SPS, XSPH, Shepard or
 Verlet never references (hence never compiles) their functions. `StepPlan.stages` names
@@ -27,6 +29,7 @@ from sph.boundaries import body_velocities
 from sph.config import Integrator, SolverConfig, Wall
 from sph.eos import make_eos
 from sph.filters import make_shepard
+from sph.flow_count import make_flow_count
 from sph.integrators import make_symplectic, make_verlet
 from sph.interactions import make_interactions
 from sph.neighbours import Grid, make_neighbour_functions
@@ -53,7 +56,7 @@ ARRAY_ARGS = (
     "inv_rho", "ace", "arho", "visc_bound", "cell", "order", "start", "scratch_rows",
     "scratch_f8", "scratch_i8", "scratch_i16", "pos0", "vel0", "rho0", "vel_m1", "rho_m1",
     "tau", "grad_v", "xsph", "rho_filtered", "inlets", "outlets", "ob_count", "ob_mass",
-    "wall_dv",
+    "wall_dv", "sections", "section_volume",
 )
 
 
@@ -94,6 +97,13 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     outlet_state, open_pass = make_open_boundaries(config, grid) if open_on else (None, None)
     if open_on:
         stages.append("open_boundaries")
+        if config.outlet_sponge > 0.0:
+            stages.append("outlet_sponge")
+
+    count_on = config.count_sections > 0
+    flow_count = make_flow_count(config) if count_on else None
+    if count_on:
+        stages.append("flow_count")
 
     dim = config.dim
     off_m1 = 2 * dim  # scratch_rows layout: pos | vel | [vel_m1] | [tau]
@@ -167,7 +177,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
                 tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv,
-                body_velocity, body_travel, body_moved, body_vel_now):
+                sections, section_volume, body_velocity, body_travel, body_moved, body_vel_now):
         steps = 0
         status = OK
         dt_min = 1.0e300  # smallest stability step of this call (before any shortening to t_stop)
@@ -195,6 +205,8 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                        wall_dv)
                 corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
                           pos0, vel0, rho0)
+                if count_on:
+                    flow_count(n, pos0, pos, kind, mass, sections, section_volume)
             else:
                 k = step0 + steps
                 euler = k == 0 or (k + 1) % euler_every == 0
@@ -218,7 +230,8 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv):
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv,
+                sections, section_volume):
         n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                     scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
         eos(n, rho, press, p_rho2, cs, inv_rho)  # walls keep the state of the last step's forces

@@ -50,6 +50,12 @@ def test_full_matrix_covers_every_preset_resolution_and_solver():
                     else:
                         assert (scene, preset, solver, res) in got
     assert ("dam-break", "janosi", "openfoam") in {(p.scene, p.preset, p.solver) for p in m.planned}
+    for solver in ("sph", "openfoam"):  # error against run time: three resolutions each
+        for res in ("coarse", "medium", "fine"):
+            assert ("hydraulic-jump", "case-5", solver, res) in got
+            assert ("spillway-chute", "vattenfall", solver, res) in got
+        for case in range(1, 11):  # all ten Chachereau & Chanson cases
+            assert ("hydraulic-jump", f"case-{case}", solver, "coarse") in got
     assert len({r.id for r in m.runs}) == len(m.runs)
 
 

@@ -74,6 +74,22 @@ def test_flow_rate_mean():
     assert m.flow_rate_mean(t, 2 * t, 2.05, 4.05) == pytest.approx(6.1)
 
 
+def test_storage_rate_of_a_moving_step():
+    """A step from 0.05 m to 0.2 m whose position moves downstream at 0.1 m/s releases
+    (0.2 - 0.05) * 0.1 = 0.015 m^2/s between two fixed sections; a window that starts
+    between samples and sections between stations are interpolated."""
+    t = np.linspace(0.0, 2.0, 41)
+    x = np.linspace(0.0, 3.0, 301)
+    front = 1.0 + 0.1 * t[:, None]
+    depth = np.where(x[None, :] < front, 0.05, 0.2)
+    assert m.storage_rate(t, x, depth, 0.155, 2.5, 0.525) == pytest.approx(-0.015, rel=0.02)
+    assert m.storage_rate(t, x, np.full((41, 301), 0.1), 0.0, 3.0, 0.0) == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(ValueError, match="sections"):
+        m.storage_rate(t, x, depth, 0.5, 3.5, 0.0)
+    with pytest.raises(ValueError, match="shape"):
+        m.storage_rate(t, x, depth[:, :10], 0.5, 1.0, 0.0)
+
+
 def test_metric_record():
     mm = m.Metric.against("bore speed", np.float64(1.2), 1.186, "m/s", tolerance=0.05, relative=True)
     d = mm.to_dict()

@@ -8,6 +8,7 @@ import pytest
 from sph.config import SolverConfig
 from sph.neighbours import make_grid
 from sph.open_boundaries import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
+                                 SPONGE_RATE,
                                  Inlet, OpenBoundaryError, Outlet, buffer_particles,
                                  hydrostatic_rho, make_open_boundaries, spec_arrays)
 
@@ -22,9 +23,9 @@ def inside_channel(p):
     return 0.0 <= p[0] <= 1.0 and 0.0 <= p[1] <= 0.2
 
 
-def specs(level=None, mean_speed=0.0):
+def specs(level=None, mean_speed=0.0, mean_fixed=False):
     inlet = Inlet((0.0, 0.04), (0.0, 0.0), speed=2.0, surface=0.04)  # fluid on the right
-    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level, mean_speed=mean_speed)
+    outlet = Outlet((1.0, 0.0), (1.0, 0.2), level=level, mean_speed=mean_speed, mean_fixed=mean_fixed)
     return spec_arrays([inlet], [outlet], DP, LAYERS, CONFIG.support, inside=inside_channel)
 
 
@@ -97,14 +98,16 @@ def test_pass_reports_full_arrays_instead_of_writing_past_them():
     assert full and m == 1 and s["kind"][0] == INLET and count[0] == 0
 
 
+@pytest.mark.parametrize("fixed", [False, True])
 @pytest.mark.parametrize("depth_factor", [1.0, 1.5, 0.3])
-def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor):
+def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor, fixed):
     """The column moves at Flather's radiation speed u_ext + sqrt(g / H) (d - H), with d
     the kernel column depth of the fluid on the line one support upstream (a lattice of
     water of depth depth_factor * H gives back that depth within half a spacing) and u_ext
-    the slow mean of the fluid's speed u_f there, relaxed by dt / (RELAX_WAVE_TIMES sqrt(H / g))."""
+    the slow mean of the fluid's speed u_f there, relaxed by dt / (RELAX_WAVE_TIMES sqrt(H / g))
+    -- or, with the flow known (mean_fixed), u_ext = mean_speed unchanged."""
     level, u_fluid, u_mean = 0.1, 1.0, 0.4
-    inl, out = specs(level=level, mean_speed=u_mean)
+    inl, out = specs(level=level, mean_speed=u_mean, mean_fixed=fixed)
     depth = depth_factor * level
     xs, zs = np.meshgrid(np.arange(1.0 - 0.5 * DP, 1.0 - 2.2 * CONFIG.support, -DP),
                          np.arange(0.5 * DP, depth, DP))
@@ -116,10 +119,43 @@ def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor
     assert s["pos"][0, 0] == FAR and count[1] == 1  # arriving fluid leaves the domain
     assert s["pos"][0, 1] == pytest.approx(1.002)  # column particle back one band depth
     c = np.sqrt(9.81 / level)
-    u_ext = u_mean + DT * c / RELAX_WAVE_TIMES * (u_fluid - u_mean)
+    u_ext = u_mean if fixed else u_mean + DT * c / RELAX_WAVE_TIMES * (u_fluid - u_mean)
     assert out[0, MEAN] == pytest.approx(u_ext, rel=1e-6)
     flather = max(u_ext + c * (depth - level), 0.0)
     assert s["vel"][0, 1] == pytest.approx(flather, abs=c * 0.5 * DP)
+
+
+def test_absorbing_layer_damps_only_the_velocity_along_a_held_outlet():
+    """Ahead of a held outlet (vertical segment at x = 1, level H = 0.1) over L = 3 H the
+    vertical velocity w of fluid decays by exp(-beta r^2 dt), r = 1 - s / L, beta =
+    SPONGE_RATE sqrt(g / H); the horizontal velocity (the flow through the outlet), the
+    fluid outside the layer and a free outlet are left alone."""
+    level, sponge = 0.1, 3.0
+    config = SolverConfig(dp=DP, c0=20.0, open_boundaries=True, outlet_sponge=sponge)
+    grid = make_grid(2, (-0.1, -0.1), (1.2, 0.3), config.support)
+    _, open_pass = make_open_boundaries(config, grid)
+    dt = 2.0e-3
+    s_pos = np.array([0.02, 0.15, 0.29, 0.35])  # distance upstream of the outlet [m]
+    for held in (True, False):
+        inl, out = specs(level=level if held else None, mean_speed=0.5)
+        st = _state([(1.0 - d, 0.05) for d in s_pos], [0] * 4, capacity=8)
+        st["vel"][1, :4] = 0.3
+        open_pass(4, st["pos"], st["vel"], st["rho"], st["mass"], st["kind"], st["body"], st["fluid"],
+                  st["vel_m1"], st["rho_m1"], st["tau"], inl, out, np.zeros(4, np.int64), np.zeros(2), dt)
+        r = np.clip(1.0 - s_pos / (sponge * level), 0.0, None)
+        beta = SPONGE_RATE * np.sqrt(9.81 / level)
+        expected = 0.3 * np.exp(-beta * r * r * dt) if held else np.full(4, 0.3)
+        np.testing.assert_allclose(st["vel"][1, :4], expected, rtol=1e-12)
+        np.testing.assert_allclose(st["vel"][0, :4], 1.0)
+        if held:  # damped near the outlet, not past L
+            assert expected[0] < 0.3 * 0.97 and expected[-1] == 0.3
+
+
+def test_fixed_outlet_speed_needs_a_level_and_a_speed():
+    with pytest.raises(OpenBoundaryError, match="mean_fixed"):
+        specs(level=None, mean_speed=0.5, mean_fixed=True)
+    with pytest.raises(OpenBoundaryError, match="mean_fixed"):
+        specs(level=0.1, mean_speed=0.0, mean_fixed=True)
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])

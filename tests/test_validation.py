@@ -3,8 +3,10 @@ tank, SPH and OpenFOAM, through the same path as `spillbench run`, judged by the
 metric code against analytic solutions and experiments with the tolerances of issues 2
 and 3.
 
-Each run is minutes at most on 2 cores; they are the scene smoke tests too (the
-summary, the probe series and the VTK series must all be there and readable).
+The runs are those of the ci matrix (`tests.ci_runs`: made once, by `make ci` or by
+the first test that needs one); each is minutes at most on 2 cores. They are the scene
+smoke tests too (the summary, the probe series and the VTK series must all be there
+and readable).
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ import pytest
 from benchmarks.run import run, solver_params
 from benchmarks.scenes import get_scene, resolve
 from geometry.series import read_series
+from ci_runs import ci_run
 
 pytestmark = pytest.mark.slow
 
@@ -52,23 +55,23 @@ def _files_ok(out, record):
 
 
 @pytest.fixture(scope="module")
-def hydrostatic(tmp_path_factory):
-    return _run(tmp_path_factory, "hydrostatic", "tank")
+def hydrostatic():
+    return ci_run("hydrostatic-tank-sph-ci")
 
 
 @pytest.fixture(scope="module", params=["sph", "openfoam"])
-def martin_moyce(request, tmp_path_factory):
-    return _run(tmp_path_factory, "dam-break", "martin-moyce", request.param)
+def martin_moyce(request):
+    return ci_run(f"dam-break-martin-moyce-{request.param}-ci")
 
 
 @pytest.fixture(scope="module", params=["sph", "openfoam"])
-def lobovsky(request, tmp_path_factory):
-    return _run(tmp_path_factory, "dam-break", "lobovsky", request.param)
+def lobovsky(request):
+    return ci_run(f"dam-break-lobovsky-{request.param}-ci")
 
 
 @pytest.fixture(scope="module")
-def janosi(tmp_path_factory):
-    return _run(tmp_path_factory, "dam-break", "janosi")
+def janosi():
+    return ci_run("dam-break-janosi-sph-ci")
 
 
 def test_hydrostatic_pressure_and_rest(hydrostatic):

@@ -4,33 +4,33 @@ The inflow layout with open boundaries: q = 0.0936 m^2/s enters at x = 0 at the 
 opening a = 0.036 m (4 particles across it at ci), Adami walls, laminar + SPS, and the
 outlet holds the measured tailwater 0.187 m; 5 s simulated, statistics over the last
 2.5 s (the ci matrix's run). Nothing is calibrated. The ci-level criteria of issue 4:
-flow rate at both sections and d2 within 5 %, Fr1 > 1 > Fr2. The toe position, roller
+the flow rate and d2 within 5 %, Fr1 > 1 > Fr2. The toe position, roller
 length and A/P statistics are reported in the summary.
 
-Measured (8 s, last 3 s): Q_up +0.03 %, d2 0.1850 m (-1.1 % of the experiment), d1 where
-the roller begins 0.048 m (+9 %), Fr1 2.8; but the toe migrates upstream (1.5 m -> 0.8 m,
--0.11 m/s): in 2D the measured tailwater is 9 % above Bélanger's sequent depth of the
-model's own d1 (0.170 m; the flume's side walls and 3D roller carry the difference), so
-the jump moves up and the water it leaves behind fills the channel -- Q_down reads
--18 %. That criterion is a strict xfail with these figures.
+Measured at ci (5 s, last 2.5 s; 2026-12-15: fluid-only SPS velocity gradient, the
+outlet's external speed q / d2, an absorbing layer ahead of it): Q_up +0.04 %, Q_down
++0.10 %, d2 0.1833 m (-2.0 % of the experiment), d1 where the roller begins 0.0443 m
+(measured 0.0444), Fr1 3.21, toe 1.59 m (+6.3 %), mass balance +0.3 % of q; counted
+through the sections (the thesis's particle counting) Q_up +0.0 %, Q_down +0.35 %.
+The jump is not settled at 5 s: the toe still moves (+0.11 m/s), and run to 10 s
+(last 4 s) it swings back upstream (1.39 m, -0.06 m/s) while the tailwater refills
+(storage +9 % of q, Q_down -9.5 %, d2 -8 %): the ci window's 5 % on Q_down and d2
+holds for this run (runs are bit-for-bit repeatable), not for the settled jump, which
+issue 4 still has to show. Continuity between the sections is held to 2 %.
 """
 from __future__ import annotations
 
 import pytest
 
-from benchmarks.run import run, solver_params
-from benchmarks.scenes import get_scene, resolve
+from ci_runs import ci_run
 
 CI_TOLERANCE = 0.05
 
 
 @pytest.fixture(scope="module")
-def case5(tmp_path_factory):
-    scene = get_scene("hydraulic-jump")
-    spec = resolve(scene, solver="sph", solver_params=solver_params("sph"), preset="case-5",
-                   sets={"end_time": "5", "window": "2.5"}, resolution="ci", dp=None, end_time=None)
-    out = tmp_path_factory.mktemp("jump-case5-sph")
-    return run(spec, out, progress=False)
+def case5():
+    """The ci matrix's run (`tests.ci_runs`)."""
+    return ci_run("hydraulic-jump-case-5-sph-ci")[1]
 
 
 @pytest.mark.slow
@@ -40,17 +40,32 @@ def test_case5_runs_stable_with_open_boundaries(case5):
     assert case5["monitors"]["inflow_particles"] > 0 and case5["monitors"]["outflow_particles"] > 0
 
 
-MIGRATES = pytest.mark.xfail(strict=True, reason=(
-    "the 2D jump migrates upstream under the measured tailwater (9 % above Bélanger's d2 "
-    "of the model's d1): storage grows and Q_down reads -18 % (8 s run)"))
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["Q_up", pytest.param("Q_down", marks=MIGRATES), "d2"])
+@pytest.mark.parametrize("name", ["Q_up", "Q_down", "d2"])
 def test_case5_flow_and_tailwater_within_ci_tolerance(case5, name):
     m = case5["metrics"][name]
     print(f"{name}: {m['value']:.4f} against {m['reference']:.4f} ({m['error']:+.2%})")
     assert abs(m["error"]) <= CI_TOLERANCE, f"{name} {m['error']:+.2%} outside {CI_TOLERANCE:.0%}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["Q_up", "Q_down"])
+def test_counted_and_interpolated_flow_agree(case5, name):
+    """The particles counted through a section (thesis) and the kernel-interpolated
+    flux measure one flow: within 1 % over the window (one particle volume is 0.03 % of
+    the window's volume at ci)."""
+    counted, kernel = case5["metrics"][f"{name}_count"]["value"], case5["metrics"][name]["value"]
+    assert abs(counted / kernel - 1.0) <= 0.01, (counted, kernel)
+
+
+@pytest.mark.slow
+def test_case5_continuity_between_the_flow_sections(case5):
+    """Q_up - Q_down over the window equals the rate the water stored between the two
+    sections changed (from the depth profile), within the metric's 2 % of q."""
+    m = case5["metrics"]["mass_balance"]
+    print(f"mass balance {m['value']:+.2%} of q; storage rate "
+          f"{case5['metrics']['storage_rate']['value']:+.2%} of q")
+    assert m["passed"], f"continuity off by {m['value']:+.2%} of q"
 
 
 @pytest.mark.slow

@@ -26,6 +26,13 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
 * ``d1_at_toe``: the supercritical depth where the roller begins (`jet_depth_at_toe`)
   against the measured d1, reported; ``fr1`` (> 1) from it and Q_up, ``fr2`` (< 1) from the d2
   gauge and Q_down;
+* ``Q_up_count``, ``Q_down_count``: the same flows by counting the particles through the
+  sections (SPH only, where the series has ``<section>:volume``), reported;
+* ``storage_rate``: dV/dt / q, the change of the water stored between the two flow
+  sections over the window (`storage_rate`; a jump still moving stores or releases
+  water, so Q_down differs from Q_up by it), reported; ``mass_balance``: (Q_up - Q_down -
+  dV/dt) / q, continuity between the sections, within 2 % (the two flux probes and the
+  depth profile measured independently, sampled every 0.05 s);
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
 * ``roller_length`` against Hager's correlation, reported; ``quasi_steady_time``: when
   the toe settled within 5 % of the toe distance of its final mean, reported;
@@ -45,9 +52,9 @@ import numpy as np
 
 from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal, froude,
                                  hager_roller_length, murzyn_chanson_fluctuation)
-from benchmarks.metrics import (Metric, ap_statistics, dominant_frequency, flow_rate_mean,
-                                fluctuation_profile, quasi_steady_time, roller_end, toe_position,
-                                toe_statistics)
+from benchmarks.metrics import (Metric, ap_statistics, counted_flows, dominant_frequency,
+                                flow_rate_mean, fluctuation_profile, quasi_steady_time, roller_end,
+                                storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import G, Scene, Series
 from benchmarks.scenes.params import Param, fail
 from geometry.hydraulic_jump import build_hydraulic_jump
@@ -57,6 +64,7 @@ DEPTH_TOLERANCE = 0.03
 TOE_TOLERANCE = 0.10
 A_TOLERANCE = 0.02  # A >= 0.98
 P_TOLERANCE = 0.03
+BALANCE_TOLERANCE = 0.02  # |Q_up - Q_down - dV/dt| / q: continuity between the sections
 STEADY_BAND = 0.05  # quasi-steady: the toe within 5 % of the toe distance of its mean
 PROFILE_STATIONS = 320
 ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller length is unknown
@@ -173,6 +181,7 @@ class HydraulicJump(Scene):
         for name in ("Q_up", "Q_down"):
             qm = flow_rate_mean(t, series.columns[name], t0)
             out[name] = Metric.against(name, qm, q, "m2/s", FLOW_TOLERANCE, relative=True)
+        out.update(counted_flows(t, series.columns, ("Q_up", "Q_down"), q, t0))
         d1_in = self.flow(p)[0]  # the toe depth of the case (or d1)
         d2_series = series.columns["d2"][late]
         d2m = float(np.mean(d2_series))
@@ -203,6 +212,12 @@ class HydraulicJump(Scene):
             lr_ref = float("nan")
         out["roller_length"] = Metric("roller_length", end - stats.mean, lr_ref,
                                       (end - stats.mean - lr_ref) / lr_ref if lr_ref > 0 else None, "m")
+        derived = self.build_geometry(p, None).parameters["derived"]
+        storage = storage_rate(t, x, profile, derived["x_q_up"], derived["x_q_down"], t0)
+        out["storage_rate"] = Metric("storage_rate", storage / q, None, None, "-")
+        balance = (out["Q_up"].value - out["Q_down"].value - storage) / q
+        out["mass_balance"] = Metric("mass_balance", balance, 0.0, balance, "-", BALANCE_TOLERANCE,
+                                     bool(abs(balance) <= BALANCE_TOLERANCE))
         out["quasi_steady_time"] = Metric("quasi_steady_time",
                                           quasi_steady_time(t, toe, stats.mean, STEADY_BAND * xt),
                                           None, None, "s")

@@ -39,6 +39,8 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("cfl", float, 0.2, doc="Courant coefficient Ct (thesis 3.42)", lo=0.0, hi=1.0, lo_open=True),
     Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
     Param("float32", bool, False, doc="single-precision particle arrays"),
+    Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
+          "length in held depths (sph.open_boundaries); 0: none", lo=0.0, hi=20.0),
     # run-time stop limits (sph.run.RunOptions), not part of the compiled step
     Param("stop_density_deviation", float, 0.1, doc="stop as unstable when max |rho/rho0 - 1| "
           "of the fluid exceeds this at an output", lo=0.0, hi=1.0, lo_open=True),
@@ -53,7 +55,8 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     c0 = options["c0"] or options["c0_coefficient"] * reference_velocity
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
-        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "float32")}
+        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "float32",
+        "outlet_sponge")}
     try:
         return SolverConfig(dim=2, dp=dp, c0=c0, gravity=gravity, periodic_x=periodic_x, **kwargs)
     except ConfigError as err:

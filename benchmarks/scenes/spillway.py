@@ -14,7 +14,8 @@ Metrics over the last `window` seconds (issue 4):
   level plus the approach-velocity head, as a weir is rated: the flow for the head it
   has; C = 2.18 m^0.5/s at He = Hd on a high crest),
   within 5 %; ``Q_toe`` and ``Q_down`` against the same rating, reported (they equal
-  Q_crest once the flow is steady);
+  Q_crest once the flow is steady); ``<section>_count``: the same flows by counting the
+  particles through the sections (SPH), reported;
 * ``d_toe`` (the supercritical depth at the chute toe) against the lossless energy
   balance, reported; ``fr1`` there (> 1);
 * ``d2`` at the basin gauge against d_tail, reported;
@@ -30,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.analytic import G, froude
-from benchmarks.metrics import Metric, flow_rate_mean, toe_position, toe_statistics
+from benchmarks.metrics import Metric, counted_flows, flow_rate_mean, toe_position, toe_statistics
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
 from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
@@ -119,6 +120,7 @@ class SpillwayChute(Scene):
         for name, tol in (("Q_crest", RATING_TOLERANCE), ("Q_toe", None), ("Q_down", None)):
             qm = q_crest if name == "Q_crest" else flow_rate_mean(t, series.columns[name], t0)
             out[name] = Metric.against(name, qm, q_rating, "m2/s", tol, relative=True)
+        out.update(counted_flows(t, series.columns, ("Q_crest", "Q_toe", "Q_down"), q_rating, t0))
         d_toe = float(np.mean(series.columns["d_toe"][late]))
         out["d_toe"] = Metric.against("d_toe", d_toe, d["d1_lossless"], "m", None, relative=True)
         fr1 = float(froude(out["Q_toe"].value / d_toe, d_toe)) if d_toe > 0 else float("nan")

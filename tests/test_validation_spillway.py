@@ -1,0 +1,59 @@
+"""SPH spillway chute (the Vattenfall-like ogee crest) at the ci resolution (issue 4).
+
+The ci matrix's run (`tests.ci_runs`): 3 particles across the 27 mm toe depth, the
+reservoir level held by a level inlet 3.5 Hd upstream of the crest, Adami walls with
+conforming layers along the crest and the chute, laminar + SPS, the tailwater held at
+the outlet; 4 s simulated, statistics over the last 1.5 s. Nothing is calibrated.
+
+Measured (2026-12-15): the level over the crest +2.6 % of the held head; the crest flow
+-9.8 % of the WES rating q = 2.18 He^1.5 at the measured energy head (Q_toe -9.7 %, the
+same water); the jump toe +2.5 % of the basin length from the momentum balance. The
+crest deficit shrinks with resolution (coarse, 5 particles across d1, 3 s: -4.7 %), so
+at ci the 5 % bound on the crest flow is a strict xfail with these figures.
+"""
+from __future__ import annotations
+
+import pytest
+
+from ci_runs import ci_run
+
+pytestmark = pytest.mark.slow
+RUN = "spillway-chute-vattenfall-sph-ci"
+
+
+@pytest.fixture(scope="module")
+def chute():
+    return ci_run(RUN)[1]
+
+
+def test_chute_runs_stable_through_its_open_boundaries(chute):
+    assert chute["stable"], chute["cause"]
+    assert {"open_boundaries", "adami_walls", "sps"} <= set(chute["stages"])
+    mon = chute["monitors"]
+    assert mon["max_escaped"] == 0 and mon["inflow_particles"] > 0 and mon["outflow_particles"] > 0
+    assert mon["max_density_deviation"] < 0.03
+
+
+def test_reservoir_level_held_over_the_crest(chute):
+    m = chute["metrics"]["head"]
+    assert m["passed"], f"head {m['error']:+.2%} of the held {m['reference']:.4f} m (tolerance 3 %)"
+
+
+def test_crest_and_toe_carry_the_same_flow(chute):
+    """Continuity down the chute over the window: no water lost on the way (the chute
+    holds little water, so the storage change is small), within 2 %."""
+    q_crest, q_toe = chute["metrics"]["Q_crest"]["value"], chute["metrics"]["Q_toe"]["value"]
+    assert abs(q_toe / q_crest - 1.0) <= 0.02, (q_crest, q_toe)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known failure (issue 4 stays open): at ci (3 particles across d1) the crest passes "
+    "9.8 % less than the WES rating at its measured head; 4.7 % less at coarse (5 across d1)"))
+def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
+    m = chute["metrics"]["Q_crest"]
+    assert abs(m["error"]) <= 0.05, f"Q_crest {m['error']:+.2%} of the rating"
+
+
+def test_jump_on_the_basin_where_the_momentum_balance_puts_it(chute):
+    m = chute["metrics"]["jump_toe"]
+    assert m["passed"], f"jump toe {m['value']} m vs {m['reference']} m ({m['error']:+.2%} of the basin)"
