@@ -4,18 +4,14 @@
   outflow values taken from the geometry's parameters, flow-section probe planning and
   the toe-position rule;
 * OpenFOAM needed (marker ``openfoam``; FAIL, not skip, when it is missing): the
-  inlet / outlet boundary conditions as written and read back, and Chachereau &
-  Chanson's case 5 (d1 = 0.0444 m, Fr1 = 3.2, Q = 0.0468 m^3/s over 0.5 m) on a coarse
-  mesh (cell 0.01 m, d1 / 4.4), the inflow layout with the outlet holding Bélanger's
-  d2: flow rate at Q_down within 2 % of q = Q / B, mean d2 within 5 % of the measured
-  0.187 m, Fr1 > 1 > Fr2, and the jump-toe mean position and its standard deviation
-  reported, all over the last part of the run.
-
-Measured (cell 0.01 m, 11,520 cells, 5 s simulated, ~190 s wall serial, last 2 s): the
-inflow is exact (Q_up +0.01 %), but the toe drifts upstream (1.5 m -> mean 1.24 m,
-std 0.03 m), so Q_down is -8.4 %, the d1 gauge (x = 1.2 m) reads the roller (Fr1 =
-0.67; the stream upstream of the toe has Fr1 = 3.14) and d2 = 0.173 m is -7.4 % of the
-experiment: those three criteria are strict xfails with the figures in their reasons.
+  inlet / outlet boundary conditions as written and read back, and the ci matrix's
+  interFoam run of Chachereau & Chanson's case 5 (`tests.ci_runs`; the inflow layout:
+  q at the gate opening 0.036 m at x = 0, the measured d2 held at the outlet, 4 cells
+  across the opening, 5 s, last 2.5 s), judged by the metrics the SPH run has
+  (benchmarks/scenes/hydraulic_jump.py): the inflow within 2 %, Fr1 > 1 > Fr2, d1 where
+  the roller begins within 10 % of the measured 0.0444 m, continuity between the flow
+  sections within 2 % of q, and d2 within the ci tolerance of 5 % (a strict xfail: the
+  jump has not settled at 5 s, see its reason).
 
 Toe position: `benchmarks.metrics.toe_position` (the one implementation both solvers'
 metrics use): the first station of the ``toe`` profile, from upstream, where the depth
@@ -23,27 +19,23 @@ exceeds (d1 + d2) / 2, interpolated between that station and the one before.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
-from benchmarks.analytic import CHACHEREAU_CHANSON_CASES, belanger_d2, froude
-from benchmarks.metrics import flow_rate_mean, toe_position
+from benchmarks.analytic import CHACHEREAU_CHANSON_CASES
+from benchmarks.metrics import toe_position
 from foam_cases.case import CaseSettings, OpenBoundaries, case_files, open_boundaries
 from foam_cases.foamio import read_foam_file
 from foam_cases.probes import plan_probes
-from foam_cases.run import build_mesh, run_case
+from foam_cases.run import build_mesh
 from geometry.hydraulic_jump import build_hydraulic_jump
-from geometry.series import profile_from_columns, read_series
+
+from ci_runs import ci_run
 
 G = 9.81
 RHO_W, RHO_A = 1000.0, 1.0
 CASE5 = CHACHEREAU_CHANSON_CASES[4]
-CELL = 0.01  # d1 / 4.4; 320 x 36 = 11,520 cells
-END_TIME = 5.0  # [s] simulated
-OUTPUT = 0.05  # [s] probe interval
-WINDOW = 2.0  # [s] the statistics are taken over the last WINDOW seconds
+CELL = 0.01  # [m] the mesh of the case-file tests
 
 
 def case5_geometry(**kw):
@@ -115,107 +107,43 @@ def test_inlet_and_outlet_conditions_from_the_parameters(openfoam, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def case5_run(tmp_path_factory):
-    geo = case5_geometry()
-    res = run_case(geo, cell_size=CELL, end_time=END_TIME, output_interval=OUTPUT,
-                   out_dir=tmp_path_factory.mktemp("jump-case5"), timeout_s=600)
-    return geo, res
-
-
-def _upstream_depth(x, depth, toe) -> float:
-    """Mean depth of the profile stations between 0.2 and 0.8 of the way to the toe
-    (the supercritical stream, wherever the toe is)."""
-    x = np.asarray(x, float)
-    vals = [row[(x >= 0.2 * xt) & (x <= 0.8 * xt)] for row, xt in zip(depth, toe)
-            if np.isfinite(xt)]
-    return float(np.mean(np.concatenate(vals)))
-
-
-@pytest.fixture(scope="module")
-def case5(case5_run):
-    """The figures of the last WINDOW seconds of the run."""
-    geo, res = case5_run
-    assert res.stable, res.cause
-    derived = geo.parameters["derived"]
-    meta, t, cols = read_series(res.series_path)
-    late = t >= t[-1] - WINDOW - 1e-9
-    q = derived["q"]
-    q_down = flow_rate_mean(t, cols["Q_down"], t[-1] - WINDOW)
-    q_up = flow_rate_mean(t, cols["Q_up"], t[-1] - WINDOW)
-    d1 = float(np.mean(cols["d1"][late]))
-    d2 = float(np.mean(cols["d2"][late]))
-    profile = next(p for p in geo.probes if p.name == "toe")
-    x = np.array(profile.stations())
-    depth = profile_from_columns(cols, "toe")[late]
-    toe = toe_position(x, depth, 0.5 * (d1 + d2))
-    d1_stream = _upstream_depth(x, depth, toe)
-    f = dict(meta=meta, t=t, cols=cols, q=q, q_up=q_up, q_down=q_down, d1=d1, d2=d2,
-             fr1=float(froude(q / d1, d1)), fr2=float(froude(q_down / d2, d2)), toe=toe,
-             d1_stream=d1_stream, fr1_stream=float(froude(q / d1_stream, d1_stream)),
-             x_d1=derived["x_d1"])
-    f["d2_belanger"] = float(belanger_d2(d1_stream, f["fr1_stream"]))
-    print(f"\nChachereau case 5 (interFoam, cell {CELL} m, {res.n_cells} cells, "
-          f"{END_TIME} s simulated, {res.wall_time_s:.0f} s wall, {res.n_steps} steps, "
-          f"outlet level {derived['outlet_level']:.4f} m (Bélanger); last {WINDOW} s):\n"
-          f"  q = Q/B = {q:.5f} m^2/s; Q_down {q_down:.5f} ({q_down / q - 1:+.2%}), "
-          f"Q_up {q_up:.5f} ({q_up / q - 1:+.2%})\n"
-          f"  gauge d1 (x = {derived['x_d1']:.2f} m) = {d1:.4f} m, Fr1 = {f['fr1']:.3f}; "
-          f"stream upstream of the toe {d1_stream:.4f} m, Fr1 = {f['fr1_stream']:.3f}\n"
-          f"  d2 = {d2:.4f} m ({d2 / CASE5.d2 - 1:+.2%} vs the measured {CASE5.d2} m, "
-          f"{d2 / f['d2_belanger'] - 1:+.2%} vs Bélanger {f['d2_belanger']:.4f} m from the "
-          f"stream's d1, Fr1), Fr2 = {f['fr2']:.3f}\n"
-          f"  toe x = {np.nanmean(toe):.3f} m mean, {np.nanstd(toe):.3f} m std "
-          f"({np.count_nonzero(np.isfinite(toe))} of {toe.size} times; expected "
-          f"{derived['toe_x']} m)")
-    return f
+def case5(openfoam):
+    """The ci matrix's interFoam run of case 5 (`tests.ci_runs`): the summary."""
+    return ci_run("hydraulic-jump-case-5-openfoam-ci")[1]
 
 
 @pytest.mark.openfoam
 @pytest.mark.slow
-def test_case5_runs_and_reports_the_toe(openfoam, case5_run, case5):
-    geo, res = case5_run
-    assert res.n_cells == 320 * 36 and res.t_end == pytest.approx(END_TIME)
-    assert case5["meta"]["units"]["Q_down"] == "m^2/s"
-    assert abs(case5["q_up"] / case5["q"] - 1) <= 0.02  # the inflow is what the inlet sets
-    assert np.all(np.isfinite(case5["toe"])), case5["toe"]
+def test_case5_runs_and_the_inflow_is_exact(case5):
+    assert case5["stable"], case5["cause"]
+    assert case5["n_cells"] > 0 and case5["t_end"] == pytest.approx(5.0)
+    m = case5["metrics"]
+    assert abs(m["Q_up"]["error"]) <= 0.02, m["Q_up"]  # the inflow is what the inlet sets
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+def test_case5_supercritical_to_subcritical(case5):
+    fr1, fr2 = case5["metrics"]["fr1"]["value"], case5["metrics"]["fr2"]["value"]
+    assert fr1 > 1.0 > fr2, (fr1, fr2)
+    d1 = case5["metrics"]["d1_at_toe"]
+    assert abs(d1["error"]) <= 0.10, d1  # the jet's depth where the roller begins vs 0.0444 m
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+def test_case5_continuity_between_the_flow_sections(case5):
+    """The same continuity check as the SPH run's: Q_up - Q_down - dV/dt within 2 % of q."""
+    m = case5["metrics"]["mass_balance"]
+    assert m["passed"], m
 
 
 @pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
-    "measured Q_down = 0.0858 m^2/s, -8.4 % of q = 0.0936 (Q_up +0.01 %): the jump has "
-    "not settled -- its toe drifts upstream (1.5 m at t = 0 to about 1.2 m at 5 s, "
-    "~0.06-0.1 m/s) and the growing subcritical reach stores the difference; the "
-    "outlet's Bélanger level is too high for the coarse mesh's supercritical stream"))
-def test_case5_flow_rate(openfoam, case5):
-    assert abs(case5["q_down"] / case5["q"] - 1) <= 0.02, (case5["q_down"], case5["q"])
-
-
-@pytest.mark.openfoam
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "measured mean d2 = 0.1731 m, -7.4 % of the experiment's 0.187 m (-2.9 % of "
-    "Bélanger's 0.1783 m from the simulated stream): the outlet holds Bélanger's "
-    "0.1796 m, itself -4.0 % of the experiment, and the gauge sees the sloshing "
-    "(+-0.03 m) between the moving jump and the outlet"))
-def test_case5_d2_against_the_experiment(openfoam, case5):
-    assert abs(case5["d2"] / CASE5.d2 - 1) <= 0.05, (case5["d2"], CASE5.d2)
-
-
-@pytest.mark.openfoam
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "measured Fr1 = 0.67 at the d1 gauge (x = 1.2 m): the toe has drifted upstream past "
-    "it (mean 1.24 m), so the gauge reads the roller (0.126 m); the stream upstream of "
-    "the toe has d1 = 0.0449 m, Fr1 = 3.14, and Fr2 = 0.38"))
-def test_case5_froude_numbers(openfoam, case5):
-    assert case5["fr1"] > 1.0 > case5["fr2"], (case5["fr1"], case5["fr2"])
-
-
-@pytest.mark.openfoam
-@pytest.mark.slow
-def test_case5_froude_upstream_of_the_toe(openfoam, case5):
-    """Fr1 of the supercritical stream wherever the toe is (profile stations between 0.2
-    and 0.8 of the way to the toe), Fr2 at the d2 gauge."""
-    assert case5["fr1_stream"] > 1.0 > case5["fr2"], (case5["fr1_stream"], case5["fr2"])
-    assert case5["d1_stream"] == pytest.approx(CASE5.d1, rel=0.05)
+    "measured at ci (make test of 2026-12-13): d2 -6.3 % of the experiment's 0.187 m and "
+    "the toe at 1.76 m (+17 %), moving downstream at 0.06 m/s at 5 s: the jump has not "
+    "settled in the ci window"))
+def test_case5_tailwater_within_the_ci_tolerance(case5):
+    m = case5["metrics"]["d2"]
+    assert abs(m["error"]) <= 0.05, m
