@@ -32,6 +32,8 @@ tutorial, with:
   (setFields ``volVectorFieldValue U``), at rest elsewhere;
 * the initial alpha.water from the WATER regions: setFields with one ``zoneToCell``
   per water cellZone (the mesh is conforming, so a cell is all water or all air);
+* a lifting gate (`foam_cases.gate`): ``system/topoSetDict`` with its row cellSets
+  and ``constant/fvOptions`` with their penalization sinks, only when the scene has one;
 * ``constant/hRef`` at the top of the domain, so that p = p_rgh + rho g (hRef - z)
   is the pressure relative to the atmosphere at the top: the hydrostatic pressure in
   the water is then rho_w g (depth below the surface) plus rho_air g (air column
@@ -53,6 +55,7 @@ from foamlib import DimensionSet
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from foam_cases.foamio import deep_merge, write_foam_file
+from foam_cases.gate import FV_OPTIONS, TOPO_SET, Gate, fv_options, topo_set_dict
 from foam_cases.mesh import FoamMesh, patch_face_centres
 
 ALPHA = "alpha.water"
@@ -451,9 +454,17 @@ def turbulence_properties() -> CaseFile:
 
 # ---------------------------------------------------------------- the whole case
 
+def gate_files(gate: Gate, mesh: FoamMesh) -> list[CaseFile]:
+    """system/topoSetDict (the gate's row cellSets) and constant/fvOptions (their
+    momentum sinks), `foam_cases.gate`."""
+    return [CaseFile(TOPO_SET, topo_set_dict(gate, mesh.thickness)),
+            CaseFile(FV_OPTIONS, fv_options(gate))]
+
+
 def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
-               functions: Mapping[str, Any] = ()) -> list[CaseFile]:
-    """Every dictionary and initial field of the case (not the mesh)."""
+               functions: Mapping[str, Any] = (), gate: Gate | None = None) -> list[CaseFile]:
+    """Every dictionary and initial field of the case (not the mesh); with a `gate`
+    also its topoSetDict and fvOptions (`gate_files`)."""
     open_ = open_boundaries(geometry, mesh, settings)
     files = [
         control_dict(geometry, mesh, settings),
@@ -469,6 +480,8 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
         p_rgh_field(mesh, 0.0, open_),
         _field(mesh, ALPHA, DimensionSet(), 0.0, open_),
     ]
+    if gate is not None:
+        files += gate_files(gate, mesh)
     if settings.n_procs > 1:
         files.append(decompose_par_dict(settings.n_procs))
     return files
@@ -494,5 +507,6 @@ def write_case(case_dir: str | Path, files: list[CaseFile],
     return written
 
 
-__all__ = ["ALPHA", "CaseFile", "CaseSettings", "OpenBoundaries", "case_files", "open_boundaries",
+__all__ = ["ALPHA", "CaseFile", "CaseSettings", "OpenBoundaries", "case_files", "gate_files",
+           "open_boundaries",
            "p_rgh_field", "write_case"]

@@ -52,6 +52,7 @@ from geometry.gmsh_model import BoundarySpec, RegionSpec, add_planar_model, gmsh
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import points_in_polygon
 from foam_cases.foamio import read_foam_file, write_foam_file
+from foam_cases.gate import unsupported_solids
 
 FRONT = "front"
 BACK = "back"
@@ -109,19 +110,18 @@ class FoamMesh:
 
 
 def check_supported(geometry: SceneGeometry) -> None:
-    """Raise NotImplementedError for what the OpenFOAM cases do not model yet."""
+    """Raise NotImplementedError for what the OpenFOAM cases do not model yet: scenes
+    that are not 2D, and moving walls / solid bodies other than one lifting gate
+    (`foam_cases.gate`: a rectangle lifted straight up, modelled as a penalized solid)."""
     if geometry.dim != 2:
         raise NotImplementedError(f"scene {geometry.scene!r}: only 2D scenes (dim = 2) have an "
                                   f"OpenFOAM case so far, got dim = {geometry.dim}")
-    moving = geometry.boundaries_of(BoundaryKind.MOVING_WALL)
-    solids = geometry.regions_of(RegionKind.SOLID)
-    if moving or solids:
-        names = sorted({b.name for b in moving} | {r.name for r in solids})
+    reasons = unsupported_solids(geometry)
+    if reasons:
         raise NotImplementedError(
-            f"scene {geometry.scene!r} has a moving wall / solid body {names} (a lifting gate, "
-            "GateSpec): the OpenFOAM case does not model it yet (it needs a dynamic mesh: "
-            "the gate as a hole in the mesh with a moving-wall patch and "
-            "dynamicMotionSolverFvMesh / overset); run it without the gate or with the SPH solver")
+            f"scene {geometry.scene!r}: the OpenFOAM case models only one lifting gate (an "
+            "axis-aligned rectangle moving straight up, GateSpec) as a moving solid: "
+            + "; ".join(reasons) + "; run it with the SPH solver")
 
 
 def _specs(geometry: SceneGeometry) -> tuple[list[RegionSpec], list[BoundarySpec]]:
@@ -282,6 +282,11 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
             gmsh.model.addPhysicalGroup(3, vols, tag=tag, name=name)
             zones[name] = region_kind[name]
             tag += 1
+        moving = sorted(n for n in patch_surfs if kinds[n] == BoundaryKind.MOVING_WALL)
+        if moving:  # a gate face on the domain boundary would become a fixed wall
+            raise NotImplementedError(
+                f"scene {geometry.scene!r}: moving wall {moving} lies on the domain boundary; "
+                "the gate model (foam_cases.gate) needs its faces inside the mesh")
         patches: dict[str, BoundaryKind | None] = {}
         for name, surfs in patch_surfs.items():
             gmsh.model.addPhysicalGroup(2, sorted(surfs), tag=tag, name=name)

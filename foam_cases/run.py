@@ -6,7 +6,7 @@ Steps (each logged in the case folder, ``out_dir/case``):
    gmshToFoam, patch types set;
 2. probe plan and function objects (`foam_cases.probes`), case dictionaries
    (`foam_cases.case`), provenance in ``case/spillbench.json``;
-3. setFields (initial alpha.water from the WATER regions), a hydrostatic initial
+3. with a lifting gate, topoSet (its row cellSets, `foam_cases.gate`); setFields (initial alpha.water from the WATER regions), a hydrostatic initial
    p_rgh (`foam_cases.initial`), decomposePar when n_procs > 1;
 4. interFoam (serial, or ``mpirun -np N interFoam -parallel``) under watch
    (`foam_cases.runner`);
@@ -18,7 +18,7 @@ Steps (each logged in the case folder, ``out_dir/case``):
    summary.json beside it).
 
 Configuration errors (bad arguments, a scene feature the OpenFOAM case lacks, e.g. a
-moving gate) raise; anything that goes wrong while OpenFOAM runs -- a missing
+moving solid other than a lifting gate) raise; anything that goes wrong while OpenFOAM runs -- a missing
 program, a failing utility, a crash or blow-up of the solver -- is returned as
 ``stable=False`` with a one-line `cause`.
 """
@@ -42,6 +42,7 @@ from foam_cases.case import CaseSettings, case_files, h_ref_value, open_boundari
     write_case
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
+from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
 from foam_cases.initial import cell_centres, hydrostatic_p_rgh
 from foam_cases.mesh import FoamMesh, check_supported, count_cells, patch_type, \
     set_patch_types, write_extruded_msh
@@ -135,6 +136,30 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
     write_case(case, [f], {k: v for k, v in (extra or {}).items() if k == f.path})
 
 
+def make_gate_sets(case: Path, gate: Gate) -> None:
+    """topoSet: the gate's row cellSets (system/topoSetDict, `foam_cases.gate`),
+    each checked to hold one row of the gate's cells."""
+    log = run_utility(case, "topoSet")
+    try:
+        check_topo_set_log(log, gate)
+    except ValueError as exc:
+        raise FoamRunError(str(exc), log) from None
+
+
+def check_gate_applied(log: Path, gate: Gate) -> str:
+    """'' when the solver log shows every gate row's fvOption built on its cells, else
+    the cause (a gate that is silently not there would let the column go at t = 0)."""
+    try:
+        found = applied_sources(log.read_text(errors="replace"))
+    except OSError as exc:
+        return f"gate fvOptions: cannot read {log}: {exc}"
+    bad = [r.name for r in gate.rows if found.get(r.name) != gate.n_across]
+    if bad:
+        return (f"gate fvOptions not applied as written: {len(bad)} of {len(gate.rows)} rows "
+                f"(first {bad[0]}: {found.get(bad[0])} cells, expected {gate.n_across}) in {log}")
+    return ""
+
+
 def find_line_cells(case: Path, mesh: FoamMesh, plan: ProbePlan) -> list[LineCells] | None:
     """The cells every depth / flow line crosses (`foam_cases.depth`): 0/cellIndex
     sampled by ``postProcess`` on time 0, then removed (before decomposePar)."""
@@ -182,6 +207,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     progress: a status line on stderr every few seconds while interFoam runs.
     """
     check_supported(geometry)
+    gate = gate_of(geometry, cell_size)  # NotImplementedError before any meshing
     s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
                      n_procs=n_procs, **dict(settings or {}))
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
@@ -210,7 +236,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     try:
         mesh = build_mesh(geometry, case, cell_size=cell_size)
         plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
-        files = case_files(geometry, mesh, s, function_objects(plan))
+        files = case_files(geometry, mesh, s, function_objects(plan), gate)
         write_case(case, files, extra)
         _write_json(case / "spillbench.json", {
             "scene": geometry.scene, "parameters": geometry.parameters,
@@ -219,6 +245,8 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
             "zones": {k: v.value for k, v in mesh.zones.items()},
             "probe_columns": plan.names, "versions": _versions(),
         })
+        if gate is not None:
+            make_gate_sets(case, gate)
         run_utility(case, "setFields")
         initialise_pressure(case, geometry, mesh, s, extra)
         lines = find_line_cells(case, mesh, plan)
@@ -233,6 +261,8 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
                      dt_min=dt_min, timeout=timeout_s, progress=progress,
                      label=f"interFoam {geometry.scene}")
     cause = run.cause
+    if gate is not None and run.n_steps > 0:
+        cause = "; ".join(c for c in (cause, check_gate_applied(run.log_path, gate)) if c)
     t, columns = np.zeros(0), {}
     if plan.names:
         try:

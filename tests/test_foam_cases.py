@@ -2,7 +2,7 @@
 
 * no OpenFOAM needed: log monitoring, foamlib serialization, the structured piece
   decomposition and the extruded gmsh mesh, probe planning and column names, the
-  moving-gate refusal;
+  refusal of moving solids other than a lifting gate;
 * OpenFOAM needed (marker ``openfoam``; FAIL, not skip, when it is missing -- CI
   installs it with `make setup`): the dam-break mesh through gmshToFoam and its patch
   types, a hydrostatic tank (pressure at wall sensors against rho g d, serial and
@@ -22,7 +22,7 @@ from benchmarks.references import MARTIN_MOYCE_A, martin_moyce
 from benchmarks.scenes.dam_break import martin_moyce_shift
 from foam_cases.case import CaseFile, CaseSettings, fv_schemes, fv_solution, write_case
 from foam_cases.foamio import read_foam_file, write_foam_file
-from foam_cases.mesh import MeshStyle, rectangle_pieces, write_extruded_msh
+from foam_cases.mesh import MeshStyle, check_supported, rectangle_pieces, write_extruded_msh
 from foam_cases.monitor import LogMonitor
 from foam_cases.probes import plan_probes
 from foam_cases.run import build_mesh, run_case
@@ -154,10 +154,18 @@ def test_probe_columns_match_the_sph_names():
     assert name == "Pw" and x < 10 * A and z > 0.0 and math.isclose(y, A / 20)
 
 
-def test_moving_gate_is_refused():
+def test_only_a_lifting_gate_is_accepted():
+    """A lifting gate is modelled (tests/test_foam_gate.py); a solid moving any other
+    way is refused before meshing, naming it and why."""
+    import dataclasses
+
     geo = martin_moyce_geometry(gate=GateSpec(x=A, thickness=0.005, height=2.5 * A, speed=1.0))
-    with pytest.raises(NotImplementedError, match="moving wall.*gate.*GateSpec"):
-        run_case(geo, cell_size=A / 10, end_time=0.1, output_interval=0.01, out_dir="unused")
+    check_supported(geo)
+    sideways = dataclasses.replace(geo, regions=tuple(
+        dataclasses.replace(r, velocity=(1.0, 0.0)) if r.kind == RegionKind.SOLID else r
+        for r in geo.regions))
+    with pytest.raises(NotImplementedError, match="only one lifting gate.*gate: a solid moving"):
+        run_case(sideways, cell_size=A / 10, end_time=0.1, output_interval=0.01, out_dir="unused")
 
 
 # ------------------------------------------------------------------ OpenFOAM needed

@@ -31,10 +31,10 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
     assert ids == ["hydrostatic-tank-sph-ci", "dam-break-martin-moyce-sph-ci", "dam-break-lobovsky-sph-ci",
                    "dam-break-janosi-sph-ci", "hydrostatic-tank-openfoam-ci",
                    "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci",
-                   "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
+                   "dam-break-janosi-openfoam-ci", "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
                    "spillway-chute-vattenfall-sph-ci"]
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
-    assert ("dam-break", "janosi", "openfoam") in planned
+    assert ("dam-break", "janosi", "openfoam") not in planned  # runs now (foam_cases/gate.py)
     assert ("spillway-chute", None, "openfoam") in planned
 
 
@@ -85,7 +85,7 @@ def test_generated_makefile_lists_every_run_and_reruns_nothing_when_regenerated(
     assert code == 1 and "NO RESULT" in line
     table = write_table(tmp_path / "ci", m).read_text()
     assert table.count("missing (not run)") == len(m.runs)
-    assert "missing: the OpenFOAM case has no moving gate yet" in table
+    assert "missing: interFoam v1912 is unstable on the unstructured mesh" in table
 
 
 def test_source_stamp_follows_content_not_mtime(tmp_path):
