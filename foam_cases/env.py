@@ -74,9 +74,9 @@ def openfoam_version(env: dict[str, str] | None = None) -> str:
 
 
 def programs_needed(n_procs: int = 1) -> list[str]:
-    """The OpenFOAM programs `foam_cases.run_case` starts (mpirun and decomposePar only
-    for a parallel run)."""
-    progs = ["gmshToFoam", "setFields", "postProcess", "interFoam"]
+    """The OpenFOAM programs `foam_cases.run_case` starts (topoSet for a scene with a
+    lifting gate, mpirun and decomposePar only for a parallel run)."""
+    progs = ["gmshToFoam", "topoSet", "setFields", "postProcess", "interFoam"]
     return progs + (["decomposePar", "mpirun"] if n_procs > 1 else [])
 
 

@@ -34,6 +34,11 @@ gmshToFoam keys names by tag):
 * one surface group per boundary name, the extrusion of its curves -> a patch;
 * ``front`` (y = 0) and ``back`` (y = thickness) -> ``empty`` patches.
 
+A SOLID region (the lifting gate) is meshed as cells like any other region (its
+cellZone holds air at t = 0); its MOVING_WALL curves lie between it and the fluid,
+so they are internal faces and become no patch (a moving wall on the domain boundary
+is refused). `foam_cases.gate` makes it solid with a momentum sink.
+
 After gmshToFoam the patch types in constant/polyMesh/boundary are set from the
 boundary kinds (`PATCH_TYPES`) with foamlib.
 """

@@ -6,7 +6,8 @@ Steps (each logged in the case folder, ``out_dir/case``):
    gmshToFoam, patch types set;
 2. probe plan and function objects (`foam_cases.probes`), case dictionaries
    (`foam_cases.case`), provenance in ``case/spillbench.json``;
-3. with a lifting gate, topoSet (its row cellSets, `foam_cases.gate`); setFields (initial alpha.water from the WATER regions), a hydrostatic initial
+3. with a lifting gate, topoSet (its row cellSets and cellZones, `foam_cases.gate`);
+   setFields (initial alpha.water from the WATER regions), a hydrostatic initial
    p_rgh (`foam_cases.initial`), decomposePar when n_procs > 1;
 4. interFoam (serial, or ``mpirun -np N interFoam -parallel``) under watch
    (`foam_cases.runner`);
@@ -18,9 +19,10 @@ Steps (each logged in the case folder, ``out_dir/case``):
    summary.json beside it).
 
 Configuration errors (bad arguments, a scene feature the OpenFOAM case lacks, e.g. a
-moving solid other than a lifting gate) raise; anything that goes wrong while OpenFOAM runs -- a missing
-program, a failing utility, a crash or blow-up of the solver -- is returned as
-``stable=False`` with a one-line `cause`.
+moving solid other than a lifting gate) raise; anything that goes wrong while OpenFOAM
+runs -- a missing program, a failing utility, a crash or blow-up of the solver, gate
+fvOptions the solver did not build -- is returned as ``stable=False`` with a one-line
+`cause`.
 """
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ import pytest
 
 from foam_cases import env
 
-OPENFOAM_PROGRAMS = ("interFoam", "gmshToFoam", "setFields", "postProcess", "decomposePar", "mpirun")
+OPENFOAM_PROGRAMS = ("interFoam", "gmshToFoam", "topoSet", "setFields", "postProcess", "decomposePar", "mpirun")
 
 
 @pytest.fixture(scope="session")

@@ -114,9 +114,9 @@ def _path_with(tmp_path, programs):
 
 
 @pytest.mark.parametrize("present, extra, needle", [
-    ((), [], "gmshToFoam, setFields, postProcess, interFoam not found"),
-    (("gmshToFoam", "setFields", "postProcess"), [], "program interFoam not found"),
-    (("gmshToFoam", "setFields", "postProcess", "interFoam"), ["--set", "n_procs=2"],
+    ((), [], "gmshToFoam, topoSet, setFields, postProcess, interFoam not found"),
+    (("gmshToFoam", "topoSet", "setFields", "postProcess"), [], "program interFoam not found"),
+    (("gmshToFoam", "topoSet", "setFields", "postProcess", "interFoam"), ["--set", "n_procs=2"],
      "decomposePar, mpirun not found"),
 ], ids=["none", "no-interFoam", "parallel-no-mpirun"])
 def test_openfoam_program_missing(tmp_path, present, extra, needle):
