@@ -128,9 +128,8 @@ def unsupported_solids(geometry: SceneGeometry) -> list[str]:
         elif vx != 0.0 or not vz > 0.0:
             reasons.append(f"{r.name}: a solid moving with velocity {(vx, vz)}, not straight up "
                            "(only a lifting gate, velocity (0, v > 0), is modelled)")
-        elif not (math.isfinite(r.travel) and r.travel >= 0.0):
-            reasons.append(f"{r.name}: travel = {r.travel!r} (a lifting gate stops after a "
-                           "finite travel >= 0)")
+        elif not r.travel >= 0.0:
+            reasons.append(f"{r.name}: travel = {r.travel!r} (a lifting gate travels >= 0 m)")
     for b in geometry.boundaries_of(BoundaryKind.MOVING_WALL):
         if b.name not in solids:
             reasons.append(f"{b.name}: a moving wall that bounds no solid region "

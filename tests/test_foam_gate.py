@@ -162,6 +162,8 @@ def test_unsupported_solids_are_refused_with_the_reason():
     down = _with_region(geo, "gate", velocity=(0.0, -1.0))
     with pytest.raises(NotImplementedError, match="not straight up"):
         check_supported(down)
+    with pytest.raises(NotImplementedError, match="travel = -1.0"):
+        check_supported(_with_region(geo, "gate", travel=-1.0))
     gate = next(r for r in geo.regions if r.name == "gate")
     tri = _with_region(geo, "gate", polygon=np.array([[GX, 0.0], [GX + GT, 0.0], [GX, GH]]))
     with pytest.raises(NotImplementedError, match="not an axis-aligned rectangle"):
