@@ -239,7 +239,8 @@ def test_closed_gate_holds_the_column(openfoam, tmp_path):
     "Stoker's; 0.08 m high behind the front at 0.3 s (Stoker's middle state 0.063 m), "
     "the collapsed jet of the gate opening, it accelerates through the window (1.12 m/s "
     "over 0.1-0.2 s, 1.50 over 0.3-0.4 s), and refining the mesh moves away from Stoker "
-    "in both solvers"))
+    "in both solvers; released at once (gate_speed=0, same mesh) the bore is 1.355 m/s too, "
+    "so the gate model is not the cause"))
 def test_janosi_ci_bore_speed(openfoam, tmp_path):
     """The ci run (dp = 3 mm, 66,700 cells) of ``spillbench run dam-break --preset
     janosi --solver openfoam --resolution ci``: stable, every gate row's fvOption
