@@ -45,11 +45,7 @@ def test_full_matrix_covers_every_preset_resolution_and_solver():
         for preset in SCENES[scene].presets:
             for solver in ("sph", "openfoam"):
                 for res in ("coarse", "medium", "fine"):
-                    if (preset, solver) == ("janosi", "openfoam"):
-                        assert (scene, preset, solver, res) not in got
-                    else:
-                        assert (scene, preset, solver, res) in got
-    assert ("dam-break", "janosi", "openfoam") in {(p.scene, p.preset, p.solver) for p in m.planned}
+                    assert (scene, preset, solver, res) in got
     for solver in ("sph", "openfoam"):  # error against run time: three resolutions each
         for res in ("coarse", "medium", "fine"):
             assert ("hydraulic-jump", "case-5", solver, res) in got
