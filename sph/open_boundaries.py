@@ -343,6 +343,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
 
     sponge_on = config.outlet_sponge > 0.0
     sponge_length = config.outlet_sponge
+    zrow = config.dim - 1  # the vertical row of pos / vel (segments lie in the x-z plane)
 
     @numba.njit(parallel=True)
     def absorb(n, pos, vel, kind, outlets, dt):
@@ -360,15 +361,15 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 if kind[i] != FLUID:
                     continue
                 rx = pos[0, i] - outlets[b, P0X]
-                rz = pos[1, i] - outlets[b, P0Z]
+                rz = pos[zrow, i] - outlets[b, P0Z]
                 s = -(rx * outlets[b, NX] + rz * outlets[b, NZ])
                 along = rx * tx + rz * tz
                 if s <= 0.0 or s >= length or along < -length or along > outlets[b, LENGTH] + length:
                     continue
                 r = 1.0 - s / length
-                vt = (vel[0, i] * tx + vel[1, i] * tz) * (1.0 - math.exp(-beta * r * r * dt))
+                vt = (vel[0, i] * tx + vel[zrow, i] * tz) * (1.0 - math.exp(-beta * r * r * dt))
                 vel[0, i] -= vt * tx
-                vel[1, i] -= vt * tz
+                vel[zrow, i] -= vt * tz
 
     @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
