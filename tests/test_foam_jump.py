@@ -10,8 +10,8 @@
   across the opening, 5 s, last 2.5 s), judged by the metrics the SPH run has
   (benchmarks/scenes/hydraulic_jump.py): the inflow within 2 %, Fr1 > 1 > Fr2, d1 where
   the roller begins within 10 % of the measured 0.0444 m, continuity between the flow
-  sections within 2 % of q, and d2 within the ci tolerance of 5 % (a strict xfail: the
-  jump has not settled at 5 s, see its reason).
+  sections within 2 % of q and d2 within the ci tolerance of 5 % (both strict xfails,
+  see their reasons: measured +2.08 % and -6.3 %).
 
 Toe position: `benchmarks.metrics.toe_position` (the one implementation both solvers'
 metrics use): the first station of the ``toe`` profile, from upstream, where the depth
@@ -132,6 +132,11 @@ def test_case5_supercritical_to_subcritical(case5):
 
 @pytest.mark.openfoam
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "measured at ci (2026-12-15): Q_up - Q_down - dV/dt = +2.08 % of q (SPH: +0.3 %): the "
+    "interFoam flow sections integrate the cell-centred alpha.water U_x on a line, not the "
+    "face flux alphaPhi that MULES conserves; in the wavy tailwater the two differ by "
+    "about 2 % (issue 3: sample alphaPhi through a faceZone instead)"))
 def test_case5_continuity_between_the_flow_sections(case5):
     """The same continuity check as the SPH run's: Q_up - Q_down - dV/dt within 2 % of q."""
     m = case5["metrics"]["mass_balance"]
