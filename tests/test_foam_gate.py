@@ -26,6 +26,8 @@ from foam_cases.run import run_case
 from geometry.dam_break import GATE_TRAVEL_FACTOR, GateSpec, build_dam_break
 from geometry.model import BoundaryKind, RegionKind
 
+from ci_runs import ci_run
+
 G = 9.81
 H0, HR = 0.15, 0.018  # Janosi: column and wet-bed depth [m]
 GX, GT, GH, GV = 0.38, 0.01, 0.2, 1.5  # gate x, thickness, height [m], speed [m/s]
@@ -241,22 +243,16 @@ def test_closed_gate_holds_the_column(openfoam, tmp_path):
     "over 0.1-0.2 s, 1.50 over 0.3-0.4 s), and refining the mesh moves away from Stoker "
     "in both solvers; released at once (gate_speed=0, same mesh) the bore is 1.355 m/s too, "
     "so the gate model is not the cause"))
-def test_janosi_ci_bore_speed(openfoam, tmp_path):
-    """The ci run (dp = 3 mm, 66,700 cells) of ``spillbench run dam-break --preset
-    janosi --solver openfoam --resolution ci``: stable, every gate row's fvOption
-    built, and the bore, fitted over 0.15-0.4 s by the metric the SPH run uses,
-    within 5 % of Stoker's 1.186 m/s."""
-    from benchmarks.run import run, solver_params
-    from benchmarks.scenes import get_scene, resolve
-
-    spec = resolve(get_scene("dam-break"), solver="openfoam",
-                   solver_params=solver_params("openfoam"), preset="janosi", sets={},
-                   resolution="ci", dp=None, end_time=None)
-    rec = run(spec, tmp_path, progress=False)
+def test_janosi_ci_bore_speed(openfoam):
+    """The ci matrix's run (dp = 3 mm, 66,700 cells; `tests.ci_runs`) of ``spillbench run
+    dam-break --preset janosi --solver openfoam --resolution ci``: stable, every gate
+    row's fvOption built, and the bore, fitted over 0.15-0.4 s by the metric the SPH run
+    uses, within 5 % of Stoker's 1.186 m/s."""
+    out, rec = ci_run("dam-break-janosi-openfoam-ci")
     if not rec["stable"]:  # an unstable run is a plain failure, not the known one
         pytest.fail(f"the Janosi ci run is unstable: {rec['cause']}", pytrace=False)
     # only the bore speed may fail as known (xfail raises=AssertionError); the rest fails
-    built = (tmp_path / "case" / "log.interFoam").read_text().count("Porosity region gate_row")
+    built = (out / "case" / "log.interFoam").read_text().count("Porosity region gate_row")
     if built != 67:  # 6 + 44 + 17 rows, each with its porosity model
         pytest.fail(f"{built} gate rows built by interFoam, expected 67", pytrace=False)
     m = rec["metrics"]["bore_speed"]
