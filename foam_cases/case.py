@@ -14,6 +14,13 @@ tutorial, with:
   supercritical inflow, per face from the patch's face centres: alpha.water
   ``fixedValue`` 1 below z = d1 and 0 above, U ``fixedValue`` (v1, 0, 0) below d1 and
   0 above, p_rgh ``fixedFluxPressure``;
+* an inlet that holds a reservoir level instead (``{"kind": "level", "level": H}``
+  with no prescribed velocity, the spillway's reservoir: the crest decides the flow):
+  the same static-pressure condition as the outlet below, for the level H
+  (``prghPressure``, U ``pressureInletOutletVelocity``, alpha.water ``inletOutlet``
+  with water below H), so the still-water level H is held at the inlet section and
+  the inflow is whatever the pressure drives through it (SPH holds the same level
+  with its Flather inlet);
 * an outlet (OUTLET) that holds the tailwater level d2 by its static pressure:
   p_rgh ``prghPressure``, which fixes p (not p_rgh) on each face and sets p_rgh =
   p - rho_f g (hRef - z) with the face's own density rho_f. p is the hydrostatic
@@ -56,6 +63,10 @@ from foam_cases.foamio import deep_merge, write_foam_file
 from foam_cases.mesh import FoamMesh, patch_face_centres
 
 ALPHA = "alpha.water"
+NON_ORTHOGONAL_LIMIT = 0.33
+"""psi of the ``limited corrected`` snGrad and laplacian schemes: the explicit
+non-orthogonal correction is limited to psi / (1 - psi) = 0.5 of the orthogonal part
+(OpenFOAM User Guide, snGradSchemes), as the v1912 tutorials do on non-orthogonal meshes."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -120,7 +131,8 @@ class OpenBoundaries:
     inlet_depth, inlet_velocity: the prescribed inflow (water below inlet_depth at
     (inlet_velocity, 0, 0), air at rest above); outlet_level: the water level held at
     the outlet (None: a free outfall, the outlet's own lowest point); h_ref: hRef of
-    p = p_rgh + rho g (hRef - z) (the top of the domain)."""
+    p = p_rgh + rho g (hRef - z) (the top of the domain); inlet_level: the still-water
+    level an inlet holds by its static pressure (None: the prescribed inflow)."""
 
     inlet_depth: float | None
     inlet_velocity: float | None
@@ -130,30 +142,34 @@ class OpenBoundaries:
     rho_air: float
     gravity: float
     face_z: Mapping[str, np.ndarray]  # patch -> z of its face centres, in face order
+    inlet_level: float | None = None
 
     def wet(self, patch: str, level: float) -> np.ndarray:
         """1.0 on the faces of `patch` whose centre lies below `level`, else 0.0."""
         return (np.asarray(self.face_z[patch], float) < level).astype(float)
 
-    def outlet_p(self, patch: str) -> np.ndarray:
-        """p on the outlet faces: hydrostatic under the held level plus the air column
-        above it (the same hydrostatic state as `foam_cases.initial`, so p = 0 at the
-        top of the domain): ``rho_w g (d2 - z) + rho_a g (hRef - d2)`` below d2,
-        ``rho_a g (hRef - z)`` above."""
+    def outlet_p(self, patch: str, level: float | None = None) -> np.ndarray:
+        """p on the faces of a patch that holds a level (default: the outlet's):
+        hydrostatic under the held level plus the air column above it (the same
+        hydrostatic state as `foam_cases.initial`, so p = 0 at the top of the domain):
+        ``rho_w g (d2 - z) + rho_a g (hRef - d2)`` below d2, ``rho_a g (hRef - z)``
+        above."""
         z = np.asarray(self.face_z[patch], float)
-        level = float(np.min(z)) if self.outlet_level is None else self.outlet_level
+        level = self.outlet_level if level is None else level
+        level = float(np.min(z)) if level is None else level
         g = self.gravity
         return np.where(z < level,
                         self.rho_water * g * (level - z) + self.rho_air * g * (self.h_ref - level),
                         self.rho_air * g * (self.h_ref - z))
 
-    def outlet_p_rgh(self, patch: str) -> np.ndarray:
+    def outlet_p_rgh(self, patch: str, level: float | None = None) -> np.ndarray:
         """The p_rgh that goes with `outlet_p` where the face holds water below the
         level and air above: p - rho g (hRef - z)."""
         z = np.asarray(self.face_z[patch], float)
-        level = float(np.min(z)) if self.outlet_level is None else self.outlet_level
+        level = self.outlet_level if level is None else level
+        level = float(np.min(z)) if level is None else level
         rho = np.where(z < level, self.rho_water, self.rho_air)
-        return self.outlet_p(patch) - rho * self.gravity * (self.h_ref - z)
+        return self.outlet_p(patch, level) - rho * self.gravity * (self.h_ref - z)
 
 
 def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
@@ -161,33 +177,43 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
     """The inflow / outflow of the scene from ``parameters["derived"]`` (as
     `geometry.hydraulic_jump` records it): ``inlet = {"kind": "velocity", "depth": d1,
     "velocity": v1}`` (or ``{"kind": "level", "level": H, "velocity": q / H}`` for a
-    tank inflow) and ``outlet_level`` (d2; None: free outfall). None when the mesh has
-    no INLET or OUTLET patch; ValueError when it has an inlet the parameters do not
-    describe."""
+    tank inflow with a prescribed flow; ``{"kind": "level", "level": H}`` without a
+    velocity: the level H held by the inlet's static pressure) and ``outlet_level``
+    (d2; None: free outfall). None when the mesh has no INLET or OUTLET patch;
+    ValueError when it has an inlet the parameters do not describe."""
     patches = [p for p, k in mesh.patch_kinds.items()
                if k in (BoundaryKind.INLET, BoundaryKind.OUTLET)]
     if not patches:
         return None
     derived = dict(geometry.parameters.get("derived") or {})
-    depth = velocity = None
+    depth = velocity = held = None
     if any(mesh.patch_kinds[p] == BoundaryKind.INLET for p in patches):
         inlet = derived.get("inlet")
-        if not isinstance(inlet, Mapping) or "velocity" not in inlet or not (
+        if (isinstance(inlet, Mapping) and inlet.get("kind") == "level"
+                and "velocity" not in inlet and "level" in inlet):
+            held = float(inlet["level"])
+            if not (math.isfinite(held) and held > 0):
+                raise ValueError(f"scene {geometry.scene!r}: inlet level {held!r} must be "
+                                 "finite and > 0")
+            inlet = None  # the level is held, no prescribed inflow
+        elif not isinstance(inlet, Mapping) or "velocity" not in inlet or not (
                 "depth" in inlet or "level" in inlet):
             raise ValueError(f"scene {geometry.scene!r} has an inlet patch but its "
                              "parameters['derived']['inlet'] gives no depth (or level) and "
                              f"velocity: {inlet!r}")
-        depth = float(inlet["depth"] if "depth" in inlet else inlet["level"])
-        velocity = float(inlet["velocity"])
-        if not (math.isfinite(depth) and depth > 0 and math.isfinite(velocity)):
-            raise ValueError(f"scene {geometry.scene!r}: inlet depth {depth!r} / velocity "
-                             f"{velocity!r} must be finite, depth > 0")
+        if inlet is not None:
+            depth = float(inlet["depth"] if "depth" in inlet else inlet["level"])
+            velocity = float(inlet["velocity"])
+            if not (math.isfinite(depth) and depth > 0 and math.isfinite(velocity)):
+                raise ValueError(f"scene {geometry.scene!r}: inlet depth {depth!r} / "
+                                 f"velocity {velocity!r} must be finite, depth > 0")
     level = derived.get("outlet_level")
     return OpenBoundaries(
         inlet_depth=depth, inlet_velocity=velocity,
         outlet_level=None if level is None else float(level), h_ref=h_ref_value(geometry),
         rho_water=float(s.rho_water), rho_air=float(s.rho_air), gravity=float(s.gravity),
-        face_z={p: patch_face_centres(mesh.case_dir, p)[:, 2] for p in patches})
+        face_z={p: patch_face_centres(mesh.case_dir, p)[:, 2] for p in patches},
+        inlet_level=held)
 
 
 def _patch_value(values: np.ndarray, what: str):
@@ -228,6 +254,8 @@ def _bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
     if kind in (BoundaryKind.INLET, BoundaryKind.OUTLET) and open_ is None:
         raise ValueError(f"patch {patch!r} ({kind.value}): no inflow/outflow values "
                          "(open_boundaries gave none)")
+    if kind == BoundaryKind.INLET and open_.inlet_level is not None:
+        return _held_level_bc(field_name, patch, open_, open_.inlet_level)
     if kind == BoundaryKind.INLET:
         # supercritical inflow: water at (v1, 0, 0) on the faces below d1, air at rest above
         wet = open_.wet(patch, open_.inlet_depth)
@@ -240,18 +268,25 @@ def _bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
     if kind == BoundaryKind.OUTLET:
         # tailwater held by the static pressure p (not p_rgh) of the level d2: see
         # `prghPressure` in the module docstring
-        level = open_.outlet_level
-        wet = open_.wet(patch, -math.inf if level is None else level)
-        if field_name == "U":
-            return {"type": "pressureInletOutletVelocity", "value": np.zeros(3)}
-        if field_name == "p_rgh":
-            return {"type": "prghPressure", "rho": "rho",
-                    "p": _typed_list(open_.outlet_p(patch)),
-                    "value": _patch_value(open_.outlet_p_rgh(patch), f"0/p_rgh {patch}")}
-        w = _patch_value(wet, f"0/{ALPHA} {patch}")
-        return {"type": "inletOutlet", "inletValue": w, "value": w}
+        return _held_level_bc(field_name, patch, open_, open_.outlet_level)
     raise NotImplementedError(f"boundary kind {kind.value!r}: the OpenFOAM case has no boundary "
                               "conditions for it")
+
+
+def _held_level_bc(field_name: str, patch: str, open_: OpenBoundaries,
+                   level: float | None) -> dict:
+    """A patch that holds the still-water `level` by its static pressure p (not p_rgh;
+    see `prghPressure` in the module docstring): the tailwater outlet and the
+    reservoir's level inlet. None: a free outfall (p of an empty section)."""
+    wet = open_.wet(patch, -math.inf if level is None else level)
+    if field_name == "U":
+        return {"type": "pressureInletOutletVelocity", "value": np.zeros(3)}
+    if field_name == "p_rgh":
+        return {"type": "prghPressure", "rho": "rho",
+                "p": _typed_list(open_.outlet_p(patch, level)),
+                "value": _patch_value(open_.outlet_p_rgh(patch, level), f"0/p_rgh {patch}")}
+    w = _patch_value(wet, f"0/{ALPHA} {patch}")
+    return {"type": "inletOutlet", "inletValue": w, "value": w}
 
 
 def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal,
@@ -273,6 +308,16 @@ def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal,
 def p_rgh_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None) -> CaseFile:
     """0/p_rgh with a uniform value or one value per cell (`foam_cases.initial`)."""
     return _field(mesh, "p_rgh", DimensionSet(mass=1, length=-1, time=-2), internal, open_)
+
+
+def alpha_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None) -> CaseFile:
+    """0/alpha.water with a uniform value or one value per cell."""
+    return _field(mesh, ALPHA, DimensionSet(), internal, open_)
+
+
+def u_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None) -> CaseFile:
+    """0/U with a uniform vector or one vector per cell ((n, 3))."""
+    return _field(mesh, "U", DimensionSet(length=1, time=-1), internal, open_)
 
 
 # ---------------------------------------------------------------- system/
@@ -346,9 +391,13 @@ def fv_schemes() -> CaseFile:
             "div(phirb,alpha)": ("Gauss", "linear"),
             "div(((rho*nuEff)*dev2(T(grad(U)))))": ("Gauss", "linear"),
         },
-        "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
+        # limited: the explicit non-orthogonal correction of the jump of p_rgh and rho at
+        # the free surface blew up non-orthogonal meshes (foam_cases.mesh docstring); it
+        # is zero on an orthogonal mesh
+        "laplacianSchemes": {"default": ("Gauss", "linear", "limited", "corrected",
+                                         NON_ORTHOGONAL_LIMIT)},
         "interpolationSchemes": {"default": "linear"},
-        "snGradSchemes": {"default": "corrected"},
+        "snGradSchemes": {"default": ("limited", "corrected", NON_ORTHOGONAL_LIMIT)},
     })
 
 
@@ -460,14 +509,16 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
         sampling_dict(functions),
         fv_schemes(),
         fv_solution(settings),
-        set_fields_dict(mesh, initial_velocities(geometry)),
+        # a mesh that does not follow the regions gets alpha.water and U per cell
+        # centre after setFields (foam_cases.run.initialise_pressure)
+        set_fields_dict(mesh, initial_velocities(geometry) if mesh.conforming else None),
         transport_properties(settings),
         gravity(settings),
         h_ref(geometry),
         turbulence_properties(),
-        _field(mesh, "U", DimensionSet(length=1, time=-1), np.zeros(3), open_),
+        u_field(mesh, np.zeros(3), open_),
         p_rgh_field(mesh, 0.0, open_),
-        _field(mesh, ALPHA, DimensionSet(), 0.0, open_),
+        alpha_field(mesh, 0.0, open_),
     ]
     if settings.n_procs > 1:
         files.append(decompose_par_dict(settings.n_procs))
@@ -494,5 +545,5 @@ def write_case(case_dir: str | Path, files: list[CaseFile],
     return written
 
 
-__all__ = ["ALPHA", "CaseFile", "CaseSettings", "OpenBoundaries", "case_files", "open_boundaries",
+__all__ = ["ALPHA", "CaseFile", "alpha_field", "u_field", "CaseSettings", "OpenBoundaries", "case_files", "open_boundaries",
            "p_rgh_field", "write_case"]

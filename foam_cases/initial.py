@@ -12,6 +12,12 @@ side initialises its particles:
 * any other cell (air): p = rho_a g (hRef - z), p_rgh = 0.
 
 With rho = alpha rho_w + (1 - alpha) rho_a from the (already set) alpha.water.
+
+On a mesh that does not follow the regions (the bed mesh, `foam_cases.bed_mesh`) the
+initial alpha.water and U are set the same way, per cell centre (`region_fields`): a
+cell is water when its centre lies in a WATER region, and moves with that region's
+initial velocity; the water level is then right to half a cell, which the held levels
+at the open boundaries settle.
 """
 from __future__ import annotations
 
@@ -56,3 +62,19 @@ def hydrostatic_p_rgh(geometry: SceneGeometry, centres: np.ndarray, *, h_ref: fl
 def cell_centres(case_dir: str | Path, time: str = "0") -> np.ndarray:
     """Cell centres written by ``postProcess -func writeCellCentres`` (0/C)."""
     return np.asarray(read_foam_file(Path(case_dir) / time / "C")["internalField"], float)
+
+
+def region_fields(geometry: SceneGeometry, centres: np.ndarray,
+                  velocities: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """(alpha.water, U) per cell centre: 1 in a WATER region, 0 elsewhere; U = (u, 0, 0)
+    in the regions named in `velocities` (region -> u [m/s]), at rest elsewhere."""
+    x, z = centres[:, 0], centres[:, 2]
+    alpha = np.zeros(len(centres))
+    u = np.zeros((len(centres), 3))
+    for region in geometry.regions:
+        inside = points_in_polygon(np.asarray(region.polygon, float), x, z)
+        if region.kind == RegionKind.WATER:
+            alpha[inside] = 1.0
+        if region.name in velocities:
+            u[inside, 0] = float(velocities[region.name])
+    return alpha, u

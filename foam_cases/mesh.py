@@ -10,17 +10,31 @@ recombination, which gives hexahedra (prisms where a triangle survives):
   rectangles by the grid of all their vertex coordinates (pieces of one region keep
   its name), each rectangle a transfinite surface with round(length / cell_size)
   cells along each side; the mesh is orthogonal;
+* bed-following (`MeshStyle.BED`, chosen for a channel over a curved or sloping bed,
+  the spillway): 4-sided transfinite blocks whose lower edges follow the bed and whose
+  upper edges are straight (`foam_cases.bed_mesh`); the mesh does not follow every
+  water region (one cellZone ``fluid``, `ExtrudedMesh.conforming` False), so the
+  initial fields are set per cell centre;
 * unstructured (`MeshStyle.UNSTRUCTURED`, any other polygon): Frontal-Delaunay for
   quads with recombination.
 
-Why structured wherever possible: interFoam v1912 is very sensitive to mesh
-irregularity. Measured here: a tank at rest on the near-structured quad mesh gmsh's
-Frontal-Delaunay makes (nodes about 1 % of a cell off a regular grid,
-non-orthogonality < 0.6 degrees) develops velocities that grow by about 1.6 per time
-step, independently of the step size, the p_rgh tolerance, surface tension and the
-non-orthogonal correction, until it blows up after ~140 steps; OpenFOAM's own damBreak
-tutorial does the same once its blockMesh points are moved randomly by 1 % of a cell
-(0.1 % is harmless). On the orthogonal mesh the tank stays at rest (max Co < 1e-3).
+interFoam v1912 and non-orthogonal meshes (measured 2026-12-15, see README, OpenFOAM
+side):
+
+* with ``corrected`` snGrad / laplacian schemes a tank at rest on gmsh's unstructured
+  quads (cell 0.02 m, non-orthogonality up to 35 degrees, the level on a mesh line)
+  blows up in ~20 steps; with ``limited corrected 0.33`` (`foam_cases.case.fv_schemes`)
+  or ``uncorrected`` it stays at rest (max Co 1.6e-9 after 0.3 s). The explicit
+  non-orthogonal correction acts on p_rgh and rho, which jump at the free surface. On
+  an orthogonal mesh the correction is zero, so the rectilinear cases are unchanged.
+* a free surface that crosses sheared cells still blows up within 2-3 steps, whatever
+  the non-orthogonal treatment (corrected with 2 correctors, limited, uncorrected),
+  momentum predictor, outer correctors, skew-corrected interpolation, least-squares
+  gradients, surface tension or hRef: on the spillway's bed mesh, a still level at
+  z = 0.25 m (through the sheared crest/chute block) reaches 1300 m/s in the air after
+  one step, only in the sheared block, while the same level on the reservoir's and
+  basin's orthogonal blocks stays put, and a still level on a mesh line (z = the cut
+  level) stays at rest (max Co 8.8e-8 after 0.05 s).
 
 Coordinates: gmsh carries the scene's z on its y axis (geometry convention); the
 extruded mesh is rotated so that OpenFOAM sees the scene in the x-z plane, one cell
@@ -51,6 +65,7 @@ from geometry.gmsh_model import BoundarySpec, RegionSpec, add_planar_model, gmsh
     write_msh_atomic
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import points_in_polygon
+from foam_cases.bed_mesh import FLUID_ZONE, add_bed_blocks, bed_layout
 from foam_cases.foamio import read_foam_file, write_foam_file
 
 FRONT = "front"
@@ -69,6 +84,7 @@ class MeshStyle(StrEnum):
     """How the 2D scene is meshed (see the module docstring)."""
 
     STRUCTURED = "structured"
+    BED = "bed"
     UNSTRUCTURED = "unstructured"
 
 
@@ -88,6 +104,12 @@ class ExtrudedMesh:
     def n_cells(self) -> int:
         return self.n_hex + self.n_prism
 
+    @property
+    def conforming(self) -> bool:
+        """True when the cellZones are the scene's regions (a cell is all water or all
+        air at t = 0); False for a bed mesh (initial fields from the cell centres)."""
+        return self.style != MeshStyle.BED
+
 
 @dataclass(frozen=True)
 class FoamMesh:
@@ -101,6 +123,7 @@ class FoamMesh:
     patch_types: dict[str, str]  # name -> wall / patch / empty
     patch_kinds: dict[str, BoundaryKind | None] = field(default_factory=dict)
     patch_faces: dict[str, int] = field(default_factory=dict)
+    conforming: bool = True  # cellZones are the scene's regions (see ExtrudedMesh)
 
     @property
     def y_mid(self) -> float:
@@ -215,8 +238,9 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     """Mesh the scene with quads of size `cell_size`, extrude one layer of `thickness`
     (default `cell_size`) in y, write MSH 2.2 to `path` (atomically).
 
-    style: None picks STRUCTURED when every region is rectilinear, else UNSTRUCTURED;
-    asking for STRUCTURED on other polygons is a ValueError.
+    style: None picks STRUCTURED when every region is rectilinear, else BED when the
+    domain is a channel over a bed (`foam_cases.bed_mesh.bed_layout`), else
+    UNSTRUCTURED; asking for STRUCTURED or BED on other shapes is a ValueError.
     """
     import gmsh
 
@@ -230,14 +254,28 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     kinds = {b.name: b.kind for b in bounds}
     owner = {r.name: r.name for r in regions}
     ends = np.array([p for b in bounds for seg in b.segments for p in seg], float)
-    split = rectangle_pieces(regions, ends) if style != MeshStyle.UNSTRUCTURED else None
+    split = rectangle_pieces(regions, ends) if style in (None, MeshStyle.STRUCTURED) else None
     if style == MeshStyle.STRUCTURED and split is None:
         raise ValueError(f"scene {geometry.scene!r}: style structured needs rectilinear regions")
+    layout = bed_layout(geometry) if split is None and style != MeshStyle.UNSTRUCTURED else None
+    if style == MeshStyle.BED and layout is None:
+        raise ValueError(f"scene {geometry.scene!r}: style bed needs a channel over a bed "
+                         "(vertical ends, a flat top, a bed that is a function of x)")
+    region_kind = {r.name: r.kind for r in regions}
     if split is not None:
         regions, owner = split
-    used = MeshStyle.STRUCTURED if split is not None else MeshStyle.UNSTRUCTURED
+        used = MeshStyle.STRUCTURED
+    elif layout is not None:
+        owner = {FLUID_ZONE: FLUID_ZONE}
+        region_kind = {FLUID_ZONE: RegionKind.AIR}  # not by zone: set from cell centres
+        used = MeshStyle.BED
+    else:
+        used = MeshStyle.UNSTRUCTURED
     with gmsh_session(f"{geometry.scene}_foam"):
-        add_planar_model(regions, bounds, mesh_size=float(cell_size))
+        if used == MeshStyle.BED:
+            add_bed_blocks(layout, geometry, float(cell_size))
+        else:
+            add_planar_model(regions, bounds, mesh_size=float(cell_size))
         surf_name = {s: owner[n] for s, n in _group_entities(2).items()}
         curve_name = _group_entities(1)
         gmsh.model.removePhysicalGroups()
@@ -277,7 +315,6 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
                 tops.append(s)
         tag = 1
         zones = {}
-        region_kind = {owner[r.name]: r.kind for r in regions}
         for name, vols in zone_vols.items():
             gmsh.model.addPhysicalGroup(3, vols, tag=tag, name=name)
             zones[name] = region_kind[name]

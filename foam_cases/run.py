@@ -38,11 +38,11 @@ import numpy as np
 
 from geometry.model import SceneGeometry
 from geometry.series import atomic_write
-from foam_cases.case import CaseSettings, case_files, h_ref_value, open_boundaries, p_rgh_field, \
-    write_case
+from foam_cases.case import CaseSettings, alpha_field, case_files, h_ref_value, \
+    initial_velocities, open_boundaries, p_rgh_field, u_field, write_case
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
-from foam_cases.initial import cell_centres, hydrostatic_p_rgh
+from foam_cases.initial import cell_centres, hydrostatic_p_rgh, region_fields
 from foam_cases.mesh import FoamMesh, check_supported, count_cells, patch_type, \
     set_patch_types, write_extruded_msh
 from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
@@ -117,13 +117,15 @@ def build_mesh(geometry: SceneGeometry, case_dir: str | Path, *, cell_size: floa
                            f"{ext.msh_path}")
     return FoamMesh(case_dir=case_dir, cell_size=float(cell_size), thickness=ext.thickness,
                     n_cells=n_cells, zones=ext.zones, patch_types=types,
-                    patch_kinds=dict(ext.patches), patch_faces=faces)
+                    patch_kinds=dict(ext.patches), patch_faces=faces,
+                    conforming=ext.conforming)
 
 
 def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings,
                         extra: Mapping[str, Mapping[str, Any]] | None) -> None:
     """Hydrostatic 0/p_rgh (`foam_cases.initial`) from the cell centres (written by
-    ``postProcess -func writeCellCentres``, removed again)."""
+    ``postProcess -func writeCellCentres``, removed again); on a mesh that does not
+    follow the regions also 0/alpha.water and 0/U (`region_fields`)."""
     run_utility(case, "postProcess", ["-func", "writeCellCentres", "-time", "0"],
                 log_name="writeCellCentres")
     centres = cell_centres(case)
@@ -131,8 +133,13 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
         (case / "0" / name).unlink(missing_ok=True)
     values = hydrostatic_p_rgh(geometry, centres, h_ref=h_ref_value(geometry),
                                rho_water=s.rho_water, rho_air=s.rho_air, gravity=s.gravity)
-    f = p_rgh_field(mesh, values, open_boundaries(geometry, mesh, s))
-    write_case(case, [f], {k: v for k, v in (extra or {}).items() if k == f.path})
+    open_ = open_boundaries(geometry, mesh, s)
+    files = [p_rgh_field(mesh, values, open_)]
+    if not mesh.conforming:
+        alpha, u = region_fields(geometry, centres, initial_velocities(geometry))
+        files += [alpha_field(mesh, alpha, open_), u_field(mesh, u, open_)]
+    paths = {f.path for f in files}
+    write_case(case, files, {k: v for k, v in (extra or {}).items() if k in paths})
 
 
 def find_line_cells(case: Path, mesh: FoamMesh, plan: ProbePlan) -> list[LineCells] | None:

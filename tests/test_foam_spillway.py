@@ -1,0 +1,175 @@
+"""The spillway chute in OpenFOAM: the bed-following block mesh, the held-level inlet,
+and the ci run against the WES crest rating.
+
+* no OpenFOAM needed: the channel layout of the spillway's domain
+  (`foam_cases.bed_mesh.bed_layout`), the extruded bed mesh (hexahedra only, wall nodes
+  on the WES / quadrant / chute profile, no cell edge longer than the cell size, at
+  least 3 cells across the lossless toe depth d1), the held-level inlet's boundary
+  conditions (static pressure of the reservoir level, as the tailwater outlet);
+* OpenFOAM needed, slow: the ci run (3 cells across d1, 4 s, last 1.5 s) with its crest
+  flow rate against the WES rating q = C He^1.5 (5 %). It blows up within the first
+  steps on interFoam v1912 (the free surface on the sheared cells of the crest/chute
+  block, see README, OpenFOAM side): a strict xfail with the measured cause.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from foam_cases.bed_mesh import FLUID_ZONE, bed_layout
+from foam_cases.case import OpenBoundaries, _bc
+from foam_cases.mesh import MeshStyle, write_extruded_msh
+from geometry.model import BoundaryKind, RegionKind
+from geometry.spillway import build_spillway_chute, upstream_quadrant, wes_profile
+
+G = 9.81
+RHO_W, RHO_A = 1000.0, 1.0
+
+
+@pytest.fixture(scope="module")
+def spillway():
+    return build_spillway_chute()
+
+
+def bed_curve(d: dict) -> np.ndarray:
+    """The spillway's bed from its defining formulas, densely (not from its polyline):
+    the vertical face, the USACE quadrant (`upstream_quadrant` with many points), the
+    WES profile, the chute of slope S to the toe, the basin floor."""
+    hd, zc = d["head"], d["crest_z"]
+    xt, zt = d["tangent_point"]
+    quad = upstream_quadrant(hd, 4000) + (0.0, zc)
+    face = np.column_stack([np.full(200, quad[0, 0]), np.linspace(d["reservoir_floor_z"],
+                                                                  quad[0, 1], 200)])
+    xs = np.linspace(0.0, xt, 4000)
+    wes = np.column_stack([xs, zc + wes_profile(xs, hd)])
+    s = np.linspace(0.0, 1.0, 4000)[:, None]
+    chute = (1 - s) * np.array([xt, zt]) + s * np.array([d["toe_x"], 0.0])
+    basin = np.column_stack([np.linspace(d["toe_x"], d["end_x"], 4000), np.zeros(4000)])
+    return np.vstack([face, quad, wes, chute, basin])
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = float(np.clip((p - a) @ ab / (ab @ ab), 0.0, 1.0))
+    return float(np.hypot(*(a + t * ab - p)))
+
+
+def distance_to(curve: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    return np.array([np.min(np.hypot(*(curve - p).T)) for p in pts])
+
+
+def test_spillway_domain_is_a_channel_over_a_bed(spillway):
+    lay = bed_layout(spillway)
+    d = spillway.parameters["derived"]
+    assert lay is not None
+    assert math.isclose(lay.x_left, d["inlet_x"]) and math.isclose(lay.x_right, d["end_x"])
+    assert math.isclose(lay.top, d["height"])
+    # columns: reservoir floor | quadrant to the crest | crest to the toe | basin
+    starts = [float(lay.bed[i0, 0]) for i0, _ in lay.columns]
+    assert len(lay.columns) == 4 and len(lay.steps) == 1
+    assert math.isclose(starts[0], d["inlet_x"]) and math.isclose(starts[2], 0.0, abs_tol=1e-12)
+    assert math.isclose(starts[3], d["toe_x"], rel_tol=1e-9)
+    # every column is cut at the reservoir level (the inlet's top); the reservoir's
+    # column also at the top of the upstream face's steep part
+    assert all(math.isclose(lv[0 if k else 1], d["reservoir_level"])
+               for k, lv in enumerate(lay.levels))
+    s0, s1 = lay.steps[0]
+    assert lay.bed[s0, 1] == pytest.approx(0.0) and lay.bed[s1, 1] > d["face_top"][1]
+
+
+def test_bed_mesh_follows_the_profile(spillway, tmp_path):
+    import gmsh
+
+    d = spillway.parameters["derived"]
+    dp = d["d1_lossless"] / 3  # ci
+    ext = write_extruded_msh(spillway, tmp_path / "s.msh", cell_size=dp)
+    assert ext.style == MeshStyle.BED and not ext.conforming
+    assert ext.n_prism == 0 and ext.zones == {FLUID_ZONE: RegionKind.AIR}
+    assert ext.patches == {"walls": BoundaryKind.WALL, "inlet": BoundaryKind.INLET,
+                           "outlet": BoundaryKind.OUTLET, "atmosphere": BoundaryKind.ATMOSPHERE,
+                           "front": None, "back": None}
+    gmsh.initialize(["-noenv"])
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(ext.msh_path))
+        groups = {gmsh.model.getPhysicalName(dim, tag): (dim, tag)
+                  for dim, tag in gmsh.model.getPhysicalGroups()}
+        _, xyz = gmsh.model.mesh.getNodesForPhysicalGroup(*groups["walls"])
+        quads = []
+        for e in gmsh.model.getEntitiesForPhysicalGroup(*groups["front"]):
+            _, _, elem_nodes = gmsh.model.mesh.getElements(2, int(e))
+            quads.append(np.asarray(elem_nodes[0], int).reshape(-1, 4))
+        node_tags, node_xyz, _ = gmsh.model.mesh.getNodes()
+    finally:
+        gmsh.finalize()
+    walls = np.asarray(xyz).reshape(-1, 3)
+    # the nodes of the dam's face, crest, chute and basin (x at or past the face)
+    bed = walls[walls[:, 0] > d["face_top"][0] - 1e-9][:, [0, 2]]
+    assert len(bed) > 2 * (d["end_x"] - d["face_top"][0]) / dp  # both faces of the slab
+    # exactly on the scene's own bed polyline (what the SPH walls follow too) ...
+    poly = np.asarray(spillway.domain_polygon, float)
+    on_poly = np.array([min(_segment_distance(p, a, b) for a, b in zip(poly, np.roll(poly, -1, 0)))
+                        for p in bed])
+    assert on_poly.max() < 1e-9, on_poly.max()
+    # ... which is the analytic profile to its sampling's chord error: 0.52 mm at most,
+    # on the 4 mm R3 arc of the quadrant sampled by 2 segments; well within a cell
+    err = distance_to(bed_curve(d), bed)
+    assert err.max() < 0.1 * dp, err.max()
+    # every cell edge of the front face at most about a cell long
+    pos = dict(zip(np.asarray(node_tags, int), np.asarray(node_xyz).reshape(-1, 3)))
+    quads = np.vstack(quads)
+    corners = np.array([[pos[n] for n in q] for q in quads])
+    edges = np.linalg.norm(corners - np.roll(corners, -1, axis=1), axis=2)
+    assert len(quads) == ext.n_hex and edges.max() < 1.05 * dp, edges.max()
+    # at least 3 cells across d1 at the chute toe (the ci resolution's promise): the
+    # nodes on the block edge x = toe_x, from the bed up
+    xyz_all = np.array(list(pos.values()))
+    on_toe = xyz_all[(np.abs(xyz_all[:, 0] - d["toe_x"]) < 1e-9) & (np.abs(xyz_all[:, 1]) < 1e-12)]
+    z = np.sort(on_toe[:, 2])
+    assert z[0] == pytest.approx(0.0, abs=1e-12) and np.sum(z < d["d1_lossless"]) >= 4
+    assert np.diff(z).max() <= d["d1_lossless"] / 3 * 1.05
+
+
+def test_held_level_inlet_is_the_hydrostatic_reservoir():
+    """A level inlet (no prescribed velocity) holds the still-water level H by its static
+    pressure: p = rho_w g (H - z) + rho_a g (hRef - H) below H, rho_a g (hRef - z)
+    above (prghPressure), water enters below H, and U follows the pressure."""
+    z = np.linspace(0.005, 0.395, 40)
+    ob = OpenBoundaries(inlet_depth=None, inlet_velocity=None, outlet_level=0.15, h_ref=0.4,
+                        rho_water=RHO_W, rho_air=RHO_A, gravity=G,
+                        face_z={"inlet": z, "outlet": z}, inlet_level=0.3)
+    p = _bc(BoundaryKind.INLET, "p_rgh", "inlet", ob)
+    assert p["type"] == "prghPressure"
+    values = np.asarray(p["p"][3])
+    below = z < 0.3
+    np.testing.assert_allclose(values[below], RHO_W * G * (0.3 - z[below]) + RHO_A * G * 0.1)
+    np.testing.assert_allclose(values[~below], RHO_A * G * (0.4 - z[~below]))
+    alpha = _bc(BoundaryKind.INLET, "alpha.water", "inlet", ob)
+    assert alpha["type"] == "inletOutlet"
+    np.testing.assert_array_equal(np.asarray(alpha["inletValue"]), below.astype(float))
+    assert _bc(BoundaryKind.INLET, "U", "inlet", ob)["type"] == "pressureInletOutletVelocity"
+    # the outlet still holds its own level
+    out = np.asarray(_bc(BoundaryKind.OUTLET, "p_rgh", "outlet", ob)["p"][3])
+    np.testing.assert_allclose(out[z < 0.15], RHO_W * G * (0.15 - z[z < 0.15]) + RHO_A * G * 0.25)
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "interFoam v1912 blows up within the first steps on the spillway (measured 2026-12-15: "
+    "bed mesh 15,996 cells, max Co > 10 after t = 0.0006 s; a still free surface through "
+    "the sheared crest/chute block does the same, on the orthogonal blocks it stays put)"))
+def test_spillway_crest_flow_against_the_wes_rating(openfoam, tmp_path):
+    from benchmarks.cli import main
+
+    out = tmp_path / "spill"
+    rc = main(["run", "spillway-chute", "--solver", "openfoam", "--resolution", "ci",
+               "--set", "end_time=4.0", "--set", "window=1.5", "--out", str(out)])
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert rc == 0 and summary["stable"], summary["cause"]
+    q = summary["metrics"]["Q_crest"]
+    assert abs(q["error"]) <= 0.05, q
