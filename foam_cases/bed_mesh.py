@@ -17,13 +17,18 @@ domain is cut into 4-sided blocks, each a transfinite surface with recombined qu
   own vertices, so the wall is the scene's profile exactly) and a straight upper edge;
   a steep run is the side of the column on its low side.
 
-The node counts are round(length / cell_size) on every curve, made equal on the
-opposite sides of every block (transfinite interpolation needs it) by taking the
-largest count over each chain of curves that must agree (union-find): so no cell is
-longer than about cell_size; cells over a high bed (the crest) are flatter than
-cell_size, by the ratio of the local depth of the block to the deepest block of its
-layer. Vertical block edges make the mesh non-orthogonal where the bed slopes (about
-the chute angle at the chute's bed, 38.7 degrees at S = 0.8; smooth elsewhere).
+Along a column: max(round(bed length / cell_size), round(width / cell_size)) cells,
+the bed nodes equally spaced in arc length and the nodes of every cut line above them
+at the same x (each piece between two nodes is its own one-cell curve), so the grid
+lines across the flow are vertical. Up the sides: round(length / cell_size) cells,
+made equal on the opposite sides of every block (transfinite interpolation needs it)
+by taking the largest count over each chain of sides that must agree (union-find): no
+cell is longer than about cell_size, and cells over a high bed (the crest) are flatter
+than cell_size, by the ratio of the local depth to the deepest block of the layer. The
+lines along the flow follow the bed and flatten linearly to the cut level, so the
+cells are non-orthogonal where the bed slopes (up to the chute angle at the chute's
+bed, 38.7 degrees at S = 0.8; checkMesh at ci: max 38.3, mean 6.8 degrees, skewness
+0.73).
 
 The blocks need not follow the water regions (a reservoir level, a tailwater level
 meeting the chute), so the mesh is not conforming: the initial fields are set per cell
@@ -240,32 +245,51 @@ def add_bed_blocks(layout: BedLayout, geometry: SceneGeometry, cell_size: float)
         return pieces
 
     uf = _UnionFind()
-    blocks = []  # (bottom, right, top, left) signed curve tags, counter-clockwise
+    single: set[int] = set()  # the pieces between two nodes along a column: one cell each
+    blocks = []  # (bottom curves, right, top curves, left, corner points)
     for k, (i0, i1) in enumerate(layout.columns):
         left, right = side(k, False), side(k, True)
         if len(left) != len(right):
             raise RuntimeError(f"bed mesh: column {k} has {len(left)} left and {len(right)} "
                                "right pieces")
-        bottom = curve(bed[i0:i1 + 1])
+        pts = bed[i0:i1 + 1]
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        width = max(float(rp[-1][0] - lp[-1][0]) for lp, rp in zip(left, right))
+        n = max(1, int(round(arc[-1] / cell_size)), int(round(width / cell_size)))
+        s_nodes = np.linspace(0.0, arc[-1], n + 1)
+        nodes = np.column_stack([np.interp(s_nodes, arc, pts[:, 0]), np.interp(s_nodes, arc, pts[:, 1])])
+        nodes[0], nodes[-1] = pts[0], pts[-1]
+        frac = (nodes[:, 0] - nodes[0, 0]) / (nodes[-1, 0] - nodes[0, 0])  # x of the nodes
+        bottom = []
+        for a0, a1, p0, p1 in zip(s_nodes[:-1], s_nodes[1:], nodes[:-1], nodes[1:]):
+            inner = pts[(arc > a0 + tol) & (arc < a1 - tol)]
+            c = curve(np.vstack([p0, inner, p1]))
+            bottom.append(c)
+            single.add(abs(c))
         for lp, rp in zip(left, right):
-            r = curve(rp)
-            lf = curve(lp)
-            top = curve(np.array([rp[-1], lp[-1]]))
-            blocks.append((bottom, r, top, -lf))
-            uf.union(abs(bottom), abs(top))
+            r, lf = curve(rp), curve(lp)
+            (xl, zl), (xr, _) = lp[-1], rp[-1]
+            row = np.column_stack([xl + frac * (xr - xl), np.full(n + 1, zl)])
+            row[0], row[-1] = lp[-1], rp[-1]
+            top = [curve(row[j:j + 2]) for j in range(n)]
+            single.update(abs(c) for c in top)
+            corners = [pt(*lp[0]), pt(*rp[0]), pt(*rp[-1]), pt(*lp[-1])]
+            blocks.append((bottom, r, [-c for c in reversed(top)], -lf, corners))
             uf.union(abs(r), abs(lf))
-            bottom = -top
+            bottom = top
     counts: dict[int, int] = {}
     for c, L in lengths.items():
+        if c in single:
+            continue
         root = uf.find(c)
         counts[root] = max(counts.get(root, 1), max(1, int(round(L / cell_size))))
     for c in lengths:
-        geo.mesh.setTransfiniteCurve(c, counts[uf.find(c)] + 1)
+        geo.mesh.setTransfiniteCurve(c, 2 if c in single else counts[uf.find(c)] + 1)
     surfaces = []
-    for b in blocks:
-        loop = geo.addCurveLoop(list(b))
+    for bottom, r, top, lf, corners in blocks:
+        loop = geo.addCurveLoop([*bottom, r, *top, lf])
         s = geo.addPlaneSurface([loop])
-        geo.mesh.setTransfiniteSurface(s)
+        geo.mesh.setTransfiniteSurface(s, cornerTags=corners)
         geo.mesh.setRecombine(2, s)
         surfaces.append(s)
     geo.synchronize()
