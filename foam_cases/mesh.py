@@ -27,6 +27,11 @@ side):
   or ``uncorrected`` it stays at rest (max Co 1.6e-9 after 0.3 s). The explicit
   non-orthogonal correction acts on p_rgh and rho, which jump at the free surface. On
   an orthogonal mesh the correction is zero, so the rectilinear cases are unchanged.
+* OpenFOAM's own damBreak tutorial blows up too once its points are moved IN THE PLANE
+  by 1 % of a cell (front/back exactly planar; non-orthogonality max 1.2 degrees;
+  `scripts/foam_perturbed_dambreak.py`), with or without surface tension, gravity or
+  interface compression, and so does interIsoFoam: the installed v1912 solvers fail on
+  any non-orthogonal cells under a free surface; it is not spillbench's set-up;
 * a free surface that crosses sheared cells still blows up within 2-3 steps, whatever
   the non-orthogonal treatment (corrected with 2 correctors, limited, uncorrected),
   momentum predictor, outer correctors, skew-corrected interpolation, least-squares

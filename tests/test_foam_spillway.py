@@ -9,7 +9,9 @@ and the ci run against the WES crest rating.
 * OpenFOAM needed, slow: the ci run (3 cells across d1, 4 s, last 1.5 s) with its crest
   flow rate against the WES rating q = C He^1.5 (5 %). It blows up within the first
   steps on interFoam v1912 (the free surface on the sheared cells of the crest/chute
-  block, see README, OpenFOAM side): a strict xfail with the measured cause.
+  block; the installed solver fails on non-orthogonal cells under a free surface, see
+  README, OpenFOAM side): a strict xfail with the measured cause; it turns into a
+  failure (XPASS) the day the run is stable.
 """
 from __future__ import annotations
 
@@ -157,10 +159,11 @@ def test_held_level_inlet_is_the_hydrostatic_reservoir():
 
 @pytest.mark.openfoam
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "interFoam v1912 blows up within the first steps on the spillway (measured 2026-12-15: "
-    "bed mesh 15,996 cells, max Co > 10 after t = 0.0006 s; a still free surface through "
-    "the sheared crest/chute block does the same, on the orthogonal blocks it stays put)"))
+    "bed mesh 15,996 cells, max Co > 10 after t = 0.0003 s); this build fails on any "
+    "non-orthogonal cells under a free surface, OpenFOAM's damBreak tutorial moved by 1 % "
+    "too (scripts/foam_perturbed_dambreak.py)"))
 def test_spillway_crest_flow_against_the_wes_rating(openfoam, tmp_path):
     from benchmarks.cli import main
 
