@@ -10,8 +10,11 @@ tutorial runs its 0.05 s (1.7 s wall); moved by up to 1 % of the smallest cell
 (non-orthogonality max 1.2, mean 0.24 degrees) it blows up at t = 0.008 s (floating
 point exception in the p_rgh solve). By hand, with moves up to 1 % of the larger cell
 (max 2.3 degrees): blown up at 0.0053 s, the same without surface tension and with
-cAlpha 0, at 0.0165 s without gravity, and interIsoFoam's own damBreak at 0.003 s. That is: this interFoam fails on any non-orthogonal mesh with a
-free surface, independently of spillbench's set-up (README, OpenFOAM side).
+cAlpha 0, at 0.0165 s without gravity, at 0.046 s with air as dense as water (surface
+tension alone), and interIsoFoam's own damBreak at 0.003 s; icoFoam's cavity with its
+points moved by 5 % (non-orthogonality max 6.8 degrees) runs. That is: the installed
+VOF solvers fail on non-orthogonal cells under a free surface, independently of
+spillbench's set-up (README, OpenFOAM side).
 
     python scripts/foam_perturbed_dambreak.py --out /tmp/db --move 0.01
 """
