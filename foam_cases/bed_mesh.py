@@ -111,7 +111,8 @@ def bed_layout(geometry: SceneGeometry) -> BedLayout | None:
     if np.any(d[:, 0] < -tol) or len(bed) < 2:
         return None  # the bed runs backwards
     steep = np.abs(d[:, 1]) > np.abs(d[:, 0])
-    names = [_boundary_name_at(geometry, 0.5 * (a + b), 10 * tol) for a, b in zip(bed[:-1], bed[1:])]
+    names = [_boundary_name_at(geometry, 0.5 * (a + b), 10 * tol)
+             for a, b in zip(bed[:-1], bed[1:])]
     if any(n is None for n in names):
         return None
     breaks = {0, len(bed) - 1}
@@ -257,7 +258,8 @@ def add_bed_blocks(layout: BedLayout, geometry: SceneGeometry, cell_size: float)
         width = max(float(rp[-1][0] - lp[-1][0]) for lp, rp in zip(left, right))
         n = max(1, int(round(arc[-1] / cell_size)), int(round(width / cell_size)))
         s_nodes = np.linspace(0.0, arc[-1], n + 1)
-        nodes = np.column_stack([np.interp(s_nodes, arc, pts[:, 0]), np.interp(s_nodes, arc, pts[:, 1])])
+        nodes = np.column_stack([np.interp(s_nodes, arc, pts[:, 0]),
+                                 np.interp(s_nodes, arc, pts[:, 1])])
         nodes[0], nodes[-1] = pts[0], pts[-1]
         frac = (nodes[:, 0] - nodes[0, 0]) / (nodes[-1, 0] - nodes[0, 0])  # x of the nodes
         bottom = []

@@ -545,5 +545,6 @@ def write_case(case_dir: str | Path, files: list[CaseFile],
     return written
 
 
-__all__ = ["ALPHA", "CaseFile", "alpha_field", "u_field", "CaseSettings", "OpenBoundaries", "case_files", "open_boundaries",
+__all__ = ["ALPHA", "CaseFile", "CaseSettings", "OpenBoundaries", "alpha_field", "case_files",
+           "open_boundaries", "u_field",
            "p_rgh_field", "write_case"]
