@@ -112,7 +112,8 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
     o = spec.solver_options
     res = run_case(geometry, cell_size=spec.dp * o.get("cell_factor", 1.0), end_time=spec.end_time,
                    output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],
-                   max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress)
+                   max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress,
+                   style=o.get("mesh", "auto"))
     rec = _base_record(spec)
     d = res.to_dict()
     rec.update({
@@ -122,7 +123,8 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
         "peak_memory_mb": _children_peak_mb(), "stable": d["stable"], "cause": d["cause"] or None,
         "monitors": {"max_courant": d["max_courant"], **(d.get("monitors") or {})},
         "mesh": {"cell_size": d["cell_size"], "n_cells": d["n_cells"], "patch_faces": d["patch_faces"]},
-        "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"]},
+        "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"],
+                            "mesh": o.get("mesh", "auto")},
         "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],
                   "geometry": f"geometry/{geometry.scene}.msh"},
     })

@@ -10,8 +10,13 @@ recombination, which gives hexahedra (prisms where a triangle survives):
   rectangles by the grid of all their vertex coordinates (pieces of one region keep
   its name), each rectangle a transfinite surface with round(length / cell_size)
   cells along each side; the mesh is orthogonal;
-* bed-following (`MeshStyle.BED`, chosen for a channel over a curved or sloping bed,
-  the spillway): 4-sided transfinite blocks whose lower edges follow the bed and whose
+* staircase (`MeshStyle.STAIRCASE`, chosen for a channel over a curved or sloping bed,
+  the spillway): the domain replaced by its staircase on a Cartesian grid of spacing
+  about cell_size (a cell whose centre lies below the bed is solid, the wall follows
+  the cell faces; `foam_cases.staircase`), then meshed as the structured style:
+  orthogonal; one cellZone ``fluid``, initial fields per cell centre;
+* bed-following (`MeshStyle.BED`, only on request: interFoam v1912 blows up on its
+  sheared cells, see below): 4-sided transfinite blocks whose lower edges follow the bed and whose
   upper edges are straight (`foam_cases.bed_mesh`); the mesh does not follow every
   water region (one cellZone ``fluid``, `ExtrudedMesh.conforming` False), so the
   initial fields are set per cell centre;
@@ -72,6 +77,7 @@ from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import points_in_polygon
 from foam_cases.bed_mesh import FLUID_ZONE, add_bed_blocks, bed_layout
 from foam_cases.foamio import read_foam_file, write_foam_file
+from foam_cases.staircase import staircase, staircase_specs
 
 FRONT = "front"
 BACK = "back"
@@ -89,6 +95,7 @@ class MeshStyle(StrEnum):
     """How the 2D scene is meshed (see the module docstring)."""
 
     STRUCTURED = "structured"
+    STAIRCASE = "staircase"
     BED = "bed"
     UNSTRUCTURED = "unstructured"
 
@@ -113,7 +120,7 @@ class ExtrudedMesh:
     def conforming(self) -> bool:
         """True when the cellZones are the scene's regions (a cell is all water or all
         air at t = 0); False for a bed mesh (initial fields from the cell centres)."""
-        return self.style != MeshStyle.BED
+        return self.style not in (MeshStyle.BED, MeshStyle.STAIRCASE)
 
 
 @dataclass(frozen=True)
@@ -208,6 +215,22 @@ def rectangle_pieces(regions: list[RegionSpec], points: np.ndarray | None = None
     return pieces, owner
 
 
+def mesh_style(value) -> MeshStyle | None:
+    """A mesh style from its name (None or "auto": chosen by the scene's shape);
+    ValueError naming the allowed values otherwise."""
+    if value is None or value == "auto":
+        return None
+    try:
+        return MeshStyle(value)
+    except ValueError:
+        raise ValueError(f"mesh = {value!r}: must be one of auto, "
+                         + ", ".join(m.value for m in MeshStyle)) from None
+
+
+def _ends(bounds: list[BoundarySpec]) -> np.ndarray:
+    return np.array([p for b in bounds for seg in b.segments for p in seg], float)
+
+
 def _make_transfinite(cell_size: float) -> None:
     """Every curve split into round(length / cell_size) (>= 1) equal cells, every
     surface transfinite (the pieces are rectangles with 4 corners)."""
@@ -243,9 +266,11 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     """Mesh the scene with quads of size `cell_size`, extrude one layer of `thickness`
     (default `cell_size`) in y, write MSH 2.2 to `path` (atomically).
 
-    style: None picks STRUCTURED when every region is rectilinear, else BED when the
-    domain is a channel over a bed (`foam_cases.bed_mesh.bed_layout`), else
-    UNSTRUCTURED; asking for STRUCTURED or BED on other shapes is a ValueError.
+    style (a MeshStyle or its name; None or "auto": by shape): None picks STRUCTURED
+    when every region is rectilinear, else STAIRCASE when the domain is a channel over a
+    bed (`foam_cases.bed_mesh.bed_layout`), else UNSTRUCTURED; BED (bed-following,
+    non-orthogonal: interFoam v1912 blows up on it) only when asked for; asking for
+    STRUCTURED, STAIRCASE or BED on other shapes is a ValueError.
     """
     import gmsh
 
@@ -255,13 +280,20 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     t = float(cell_size if thickness is None else thickness)
     if not t > 0:
         raise ValueError(f"thickness must be > 0, got {thickness!r}")
+    if style is not None and not isinstance(style, MeshStyle):
+        style = mesh_style(style)
     regions, bounds = _specs(geometry)
-    kinds = {b.name: b.kind for b in bounds}
-    owner = {r.name: r.name for r in regions}
-    ends = np.array([p for b in bounds for seg in b.segments for p in seg], float)
-    split = rectangle_pieces(regions, ends) if style in (None, MeshStyle.STRUCTURED) else None
+    split = rectangle_pieces(regions, _ends(bounds)) if style in (None, MeshStyle.STRUCTURED) \
+        else None
     if style == MeshStyle.STRUCTURED and split is None:
         raise ValueError(f"scene {geometry.scene!r}: style structured needs rectilinear regions")
+    stair = style == MeshStyle.STAIRCASE or (style is None and split is None
+                                              and bed_layout(geometry) is not None)
+    if stair:  # the default for a channel over a curved bed (see the module docstring)
+        regions, bounds = staircase_specs(staircase(geometry, float(cell_size)))
+        split = rectangle_pieces(regions, _ends(bounds))
+    kinds = {b.name: b.kind for b in bounds}
+    owner = {r.name: r.name for r in regions}
     layout = bed_layout(geometry) if split is None and style != MeshStyle.UNSTRUCTURED else None
     if style == MeshStyle.BED and layout is None:
         raise ValueError(f"scene {geometry.scene!r}: style bed needs a channel over a bed "
@@ -269,7 +301,7 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     region_kind = {r.name: r.kind for r in regions}
     if split is not None:
         regions, owner = split
-        used = MeshStyle.STRUCTURED
+        used = MeshStyle.STAIRCASE if stair else MeshStyle.STRUCTURED
     elif layout is not None:
         owner = {FLUID_ZONE: FLUID_ZONE}
         region_kind = {FLUID_ZONE: RegionKind.AIR}  # not by zone: set from cell centres
@@ -288,7 +320,7 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
             gmsh.model.removePhysicalName(name)
         base = sorted(surf_name)
         geo = gmsh.model.geo
-        if used == MeshStyle.STRUCTURED:
+        if used in (MeshStyle.STRUCTURED, MeshStyle.STAIRCASE):
             _make_transfinite(float(cell_size))
         for s in base:
             geo.mesh.setRecombine(2, s)

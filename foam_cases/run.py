@@ -43,7 +43,7 @@ from foam_cases.case import CaseSettings, alpha_field, case_files, h_ref_value, 
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.initial import cell_centres, hydrostatic_p_rgh, region_fields
-from foam_cases.mesh import FoamMesh, check_supported, count_cells, patch_type, \
+from foam_cases.mesh import FoamMesh, check_supported, count_cells, mesh_style, patch_type, \
     set_patch_types, write_extruded_msh
 from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
     write_line_sampling
@@ -90,15 +90,16 @@ class FoamResult:
 
 
 def build_mesh(geometry: SceneGeometry, case_dir: str | Path, *, cell_size: float,
-               thickness: float | None = None) -> FoamMesh:
+               thickness: float | None = None, style: str | None = None) -> FoamMesh:
     """Mesh the scene into ``case_dir/constant/polyMesh`` (gmsh -> gmshToFoam -> types).
+    style: the `foam_cases.mesh.MeshStyle` name (None / "auto": by the scene's shape).
 
     gmshToFoam needs a system/controlDict; a minimal one is written if absent (the
     case writer replaces it). FoamRunError when gmshToFoam fails or is missing.
     """
     case_dir = Path(case_dir)
     ext = write_extruded_msh(geometry, case_dir / "gmsh" / f"{geometry.scene}.msh",
-                             cell_size=cell_size, thickness=thickness)
+                             cell_size=cell_size, thickness=thickness, style=style)
     control = case_dir / "system" / "controlDict"
     if not control.exists():
         write_foam_file(control, {"application": "interFoam", "startFrom": "startTime",
@@ -176,7 +177,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
              output_interval: float, out_dir: str | Path, n_procs: int = 1,
              max_co: float = 0.5, extra: Mapping[str, Mapping[str, Any]] | None = None,
              timeout_s: float | None = None, settings: Mapping[str, Any] | None = None,
-             progress: bool = False) -> FoamResult:
+             progress: bool = False, style: str | None = None) -> FoamResult:
     """Run `geometry` with interFoam; write ``out_dir/probes.csv`` and keep the case in
     ``out_dir/case`` (replaced if it exists).
 
@@ -187,8 +188,11 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     {"nCorrectors": 2}}}`` (None deletes a keyword). settings: further `CaseSettings`
     fields (rho_water, sigma, ...). timeout_s: wall-clock limit of the solver.
     progress: a status line on stderr every few seconds while interFoam runs.
+    style: the mesh style (`foam_cases.mesh.MeshStyle` name; None / "auto": structured
+    for rectilinear scenes, staircase for a channel over a curved bed).
     """
     check_supported(geometry)
+    mesh_style(style)  # a bad name fails here, before any meshing
     s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
                      n_procs=n_procs, **dict(settings or {}))
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
@@ -215,7 +219,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
 
     mesh = None
     try:
-        mesh = build_mesh(geometry, case, cell_size=cell_size)
+        mesh = build_mesh(geometry, case, cell_size=cell_size, style=style)
         plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
         files = case_files(geometry, mesh, s, function_objects(plan))
         write_case(case, files, extra)

@@ -22,7 +22,10 @@ import pytest
 
 from foam_cases.bed_mesh import FLUID_ZONE, bed_layout
 from foam_cases.case import OpenBoundaries, _bc
-from foam_cases.mesh import MeshStyle, write_extruded_msh
+from foam_cases.initial import region_fields
+from foam_cases.mesh import MeshStyle, mesh_style, write_extruded_msh
+from foam_cases.staircase import staircase
+from geometry.gmsh_model import polygon_area
 from geometry.model import BoundaryKind, RegionKind
 from geometry.spillway import build_spillway_chute, upstream_quadrant, wes_profile
 
@@ -86,7 +89,7 @@ def test_bed_mesh_follows_the_profile(spillway, tmp_path):
 
     d = spillway.parameters["derived"]
     dp = d["d1_lossless"] / 3  # ci
-    ext = write_extruded_msh(spillway, tmp_path / "s.msh", cell_size=dp)
+    ext = write_extruded_msh(spillway, tmp_path / "s.msh", cell_size=dp, style="bed")
     assert ext.style == MeshStyle.BED and not ext.conforming
     assert ext.n_prism == 0 and ext.zones == {FLUID_ZONE: RegionKind.AIR}
     assert ext.patches == {"walls": BoundaryKind.WALL, "inlet": BoundaryKind.INLET,
@@ -132,6 +135,114 @@ def test_bed_mesh_follows_the_profile(spillway, tmp_path):
     z = np.sort(on_toe[:, 2])
     assert z[0] == pytest.approx(0.0, abs=1e-12) and np.sum(z < d["d1_lossless"]) >= 4
     assert np.diff(z).max() <= d["d1_lossless"] / 3 * 1.05
+
+
+@pytest.fixture(scope="module")
+def stair_mesh(spillway, tmp_path_factory):
+    """The default (staircase) mesh of the spillway at ci, and its wall quads' corners."""
+    import gmsh
+
+    dp = spillway.parameters["derived"]["d1_lossless"] / 3
+    ext = write_extruded_msh(spillway, tmp_path_factory.mktemp("stair") / "s.msh", cell_size=dp)
+    gmsh.initialize(["-noenv"])
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(ext.msh_path))
+        groups = {gmsh.model.getPhysicalName(dim, tag): (dim, tag)
+                  for dim, tag in gmsh.model.getPhysicalGroups()}
+        node_tags, node_xyz, _ = gmsh.model.mesh.getNodes()
+        pos = dict(zip(np.asarray(node_tags, int), np.asarray(node_xyz).reshape(-1, 3)))
+        faces = {}
+        for name in ("walls", "inlet", "outlet", "atmosphere", "front"):
+            quads = []
+            for e in gmsh.model.getEntitiesForPhysicalGroup(*groups[name]):
+                _, _, elem_nodes = gmsh.model.mesh.getElements(2, int(e))
+                quads.append(np.asarray(elem_nodes[0], int).reshape(-1, 4))
+            faces[name] = np.array([[pos[n] for n in q] for q in np.vstack(quads)])
+    finally:
+        gmsh.finalize()
+    return dp, ext, faces
+
+
+def test_staircase_is_the_default_orthogonal_mesh(spillway, stair_mesh):
+    """The spillway meshes as a staircase by default: hexahedra only, one cell per fluid
+    cell of the grid, every cell edge of the front face along x or z (orthogonal), and
+    every wall face on a grid line of the staircase (a tread at a z line or a riser at
+    an x line)."""
+    dp, ext, faces = stair_mesh
+    st = staircase(spillway, dp)
+    assert ext.style == MeshStyle.STAIRCASE and not ext.conforming
+    assert ext.n_prism == 0 and ext.n_hex == st.n_cells
+    assert ext.zones == {FLUID_ZONE: RegionKind.AIR}
+    assert set(ext.patches) == {"walls", "inlet", "outlet", "atmosphere", "front", "back"}
+    spacing = np.concatenate([np.diff(st.xs), np.diff(st.zs)])
+    assert spacing.min() > 0.9 * dp and spacing.max() < 1.1 * dp
+    front = faces["front"][:, :, [0, 2]]
+    edge = front - np.roll(front, -1, axis=1)
+    assert np.all(np.min(np.abs(edge), axis=2) < 1e-9), "a non-orthogonal cell edge"
+    walls = faces["walls"][:, :, [0, 2]]
+    tread = np.ptp(walls[:, :, 1], axis=1) < 1e-9
+    riser = np.ptp(walls[:, :, 0], axis=1) < 1e-9
+    assert np.all(tread | riser)
+    assert np.all(np.min(np.abs(walls[tread, 0, 1][:, None] - st.zs[None]), axis=1) < 1e-9)
+    assert np.all(np.min(np.abs(walls[riser, 0, 0][:, None] - st.xs[None]), axis=1) < 1e-9)
+    # the patches keep their places: the inlet from the reservoir floor to its level
+    d = spillway.parameters["derived"]
+    inlet = faces["inlet"][:, :, [0, 2]]
+    assert np.allclose(inlet[:, :, 0], d["inlet_x"])
+    assert inlet[:, :, 1].min() == pytest.approx(d["reservoir_floor_z"], abs=1e-9)
+    assert inlet[:, :, 1].max() == pytest.approx(d["reservoir_level"], abs=1e-9)
+    assert np.allclose(faces["outlet"][:, :, 0], d["end_x"])
+    assert np.allclose(faces["atmosphere"][:, :, 2], d["height"])
+
+
+def test_staircase_lies_within_a_cell_of_the_bed(spillway, stair_mesh):
+    """Both ways: every bed wall node of the mesh lies within one cell (the largest grid
+    spacing) of the analytic bed (face, quadrant, WES, chute, basin), and every point of
+    the analytic bed within one cell of a wall node; the staircase crest has the crest's
+    elevation (a key grid line)."""
+    dp, _, faces = stair_mesh
+    d = spillway.parameters["derived"]
+    st = staircase(spillway, dp)
+    h = max(np.diff(st.xs).max(), np.diff(st.zs).max())
+    nodes = faces["walls"][:, :, [0, 2]].reshape(-1, 2)
+    bed_nodes = nodes[~((np.abs(nodes[:, 0] - d["inlet_x"]) < 1e-9)
+                        & (nodes[:, 1] > d["reservoir_level"] - 1e-9))]  # not the end wall
+    floor = np.column_stack([np.linspace(d["inlet_x"], d["face_top"][0], 2000),
+                             np.full(2000, d["reservoir_floor_z"])])
+    curve = np.vstack([floor, bed_curve(d)])
+    assert distance_to(curve, bed_nodes).max() <= h
+    assert distance_to(np.unique(bed_nodes, axis=0), curve[::20]).max() <= h
+    assert bed_nodes[:, 1].max() == pytest.approx(d["crest_z"], abs=1e-9)
+
+
+def test_staircase_holds_the_initial_water(spillway):
+    """The water of the per-cell-centre initial state on the staircase (cells whose
+    centre lies in the reservoir or the tailwater) is the scene's water area within 2 %
+    (the half-cell errors at the bed and at the levels largely cancel), and the fluid
+    area the domain polygon's within 2 %."""
+    d = spillway.parameters["derived"]
+    dp = d["d1_lossless"] / 3
+    st = staircase(spillway, dp)
+    xc, zc = 0.5 * (st.xs[:-1] + st.xs[1:]), 0.5 * (st.zs[:-1] + st.zs[1:])
+    X, Z = np.meshgrid(xc, zc, indexing="ij")
+    A = np.outer(np.diff(st.xs), np.diff(st.zs))
+    fluid = np.arange(len(zc))[None, :] >= st.first_row[:, None]
+    centres = np.column_stack([X[fluid], np.zeros(fluid.sum()), Z[fluid]])
+    alpha, u = region_fields(spillway, centres, d["initial_velocity"])
+    water = sum(abs(polygon_area(np.asarray(r.polygon, float)))
+                for r in spillway.regions_of(RegionKind.WATER))
+    assert float(alpha @ A[fluid]) == pytest.approx(water, rel=0.02)
+    assert st.area == pytest.approx(abs(polygon_area(np.asarray(spillway.domain_polygon))),
+                                    rel=0.02)
+    assert float(A[fluid].sum()) == pytest.approx(st.area, rel=1e-12)
+    assert np.all(u[alpha == 0, 0] == 0)
+
+
+def test_mesh_style_names():
+    assert mesh_style("auto") is None and mesh_style("staircase") == MeshStyle.STAIRCASE
+    with pytest.raises(ValueError, match=r"mesh = 'stairs'.*auto, structured, staircase, bed"):
+        mesh_style("stairs")
 
 
 def test_held_level_inlet_is_the_hydrostatic_reservoir():

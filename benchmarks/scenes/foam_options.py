@@ -11,4 +11,8 @@ FOAM_PARAMS: tuple[Param, ...] = (
     Param("timeout_s", float, 0.0, "s", "wall-clock limit of interFoam; 0: none", lo=0.0, hi=1.0e6),
     Param("cell_factor", float, 1.0, doc="mesh cell size / dp (1: the SPH spacing; > 1: a coarser mesh)",
           lo=0.25, hi=8.0),
+    Param("mesh", str, "auto", doc="mesh style: auto (structured for rectilinear scenes, staircase "
+          "for a channel over a curved bed), structured, staircase (Cartesian cells, the bed as "
+          "cell faces), bed (bed-following, non-orthogonal: interFoam v1912 blows up on it), "
+          "unstructured", choices=("auto", "structured", "staircase", "bed", "unstructured")),
 )
