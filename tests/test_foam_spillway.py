@@ -6,12 +6,14 @@ and the ci run against the WES crest rating.
   on the WES / quadrant / chute profile, no cell edge longer than the cell size, at
   least 3 cells across the lossless toe depth d1), the held-level inlet's boundary
   conditions (static pressure of the reservoir level, as the tailwater outlet);
-* OpenFOAM needed, slow: the ci run (3 cells across d1, 4 s, last 1.5 s) with its crest
-  flow rate against the WES rating q = C He^1.5 (5 %). It blows up within the first
-  steps on interFoam v1912 (the free surface on the sheared cells of the crest/chute
-  block; the installed solver fails on non-orthogonal cells under a free surface, see
-  README, OpenFOAM side): a strict xfail with the measured cause; it turns into a
-  failure (XPASS) the day the run is stable.
+* the staircase mesh, the default (`foam_cases.staircase`): orthogonal, every wall face
+  on a grid line, within one cell of the analytic bed both ways, the initial water
+  within 2 % of the scene's water area;
+* OpenFOAM needed, slow: the ci run (3 cells across d1, 4 s, last 1.5 s) on the
+  staircase: stable with the head within 3 %; its crest flow rate against the WES
+  rating q = C He^1.5 (5 %) is a strict xfail with the measured figure (the bed-
+  following mesh blows up within the first steps on interFoam v1912, see README,
+  OpenFOAM side).
 """
 from __future__ import annotations
 
@@ -268,22 +270,44 @@ def test_held_level_inlet_is_the_hydrostatic_reservoir():
     np.testing.assert_allclose(out[z < 0.15], RHO_W * G * (0.15 - z[z < 0.15]) + RHO_A * G * 0.25)
 
 
+@pytest.fixture(scope="module")
+def ci_run(openfoam, tmp_path_factory):
+    """The ci spillway run in OpenFOAM on the default (staircase) mesh: (rc, summary)."""
+    import json
+
+    from benchmarks.cli import main
+
+    out = tmp_path_factory.mktemp("spill") / "run"
+    rc = main(["run", "spillway-chute", "--solver", "openfoam", "--resolution", "ci",
+               "--set", "end_time=4.0", "--set", "window=1.5", "--out", str(out)])
+    return rc, json.loads((out / "summary.json").read_text())
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+def test_spillway_staircase_runs_and_holds_the_head(ci_run):
+    """Stable on the staircase mesh (the bed-following mesh blew up after 2 steps), and
+    the head over the crest at the gauge 3.5 Hd upstream within 3 % of the design head
+    (the held level inlet; measured 2026-12-15: +0.4 %)."""
+    rc, summary = ci_run
+    assert rc == 0 and summary["stable"], summary["cause"]
+    assert summary["mesh"]["n_cells"] > 10_000
+    head = summary["metrics"]["head"]
+    assert abs(head["error"]) <= 0.03, head
+    # the flow is continuous through the crest, the toe and the basin (time means)
+    m = summary["metrics"]
+    for k in ("Q_toe", "Q_down"):
+        assert m[k]["value"] == pytest.approx(m["Q_crest"]["value"], rel=0.05), (k, m[k])
+
+
 @pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "interFoam v1912 blows up within the first steps on the spillway (measured 2026-12-15: "
-    "bed mesh 15,996 cells, max Co > 10 after t = 0.0003 s); this build fails on any "
-    "non-orthogonal cells under a free surface, OpenFOAM's damBreak tutorial moved by 1 % "
-    "too (scripts/foam_perturbed_dambreak.py)"))
-def test_spillway_crest_flow_against_the_wes_rating(openfoam, tmp_path):
-    from benchmarks.cli import main
-
-    out = tmp_path / "spill"
-    rc = main(["run", "spillway-chute", "--solver", "openfoam", "--resolution", "ci",
-               "--set", "end_time=4.0", "--set", "window=1.5", "--out", str(out)])
-    import json
-
-    summary = json.loads((out / "summary.json").read_text())
-    assert rc == 0 and summary["stable"], summary["cause"]
+    "the staircase crest passes 6.2 % less than the WES rating at the measured head "
+    "(measured 2026-12-15, ci: Q_crest 0.06269 vs 0.06685 m2/s; SPH ci: -9.0 %): a flat "
+    "crest tread 5 cells wide at the crest's elevation and a stepped upstream quadrant "
+    "rate as a slightly broad-crested weir"))
+def test_spillway_crest_flow_against_the_wes_rating(ci_run):
+    _, summary = ci_run
     q = summary["metrics"]["Q_crest"]
     assert abs(q["error"]) <= 0.05, q

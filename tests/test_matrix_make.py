@@ -32,10 +32,10 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
                    "dam-break-janosi-sph-ci", "hydrostatic-tank-openfoam-ci",
                    "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci",
                    "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
-                   "spillway-chute-vattenfall-sph-ci"]
+                   "spillway-chute-vattenfall-sph-ci", "spillway-chute-vattenfall-openfoam-ci"]
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
     assert ("dam-break", "janosi", "openfoam") in planned
-    assert ("spillway-chute", None, "openfoam") in planned
+    assert not any(p[0] == "spillway-chute" for p in planned)  # runs now (staircase mesh)
 
 
 def test_full_matrix_covers_every_preset_resolution_and_solver():
