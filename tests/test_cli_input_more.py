@@ -128,6 +128,15 @@ def test_openfoam_program_missing(tmp_path, present, extra, needle):
     assert not (out / "case").exists() and not (out / "geometry").exists()  # nothing meshed
 
 
+def test_openfoam_mesh_style_unknown(tmp_path):
+    out = tmp_path / "out"
+    r = _cli(["run", "spillway-chute", "--solver", "openfoam", "--set", "mesh=stairs",
+              "--out", str(out)])
+    _assert_one_line_exit_2(r, "mesh='stairs' is not allowed: one of auto, structured, "
+                            "staircase, bed, unstructured", out)
+    assert not (out / "case").exists() and not (out / "geometry").exists()  # nothing meshed
+
+
 # --------------------------------------------------------------------------------------
 # results folders that cannot be written (these work as root too)
 # --------------------------------------------------------------------------------------
