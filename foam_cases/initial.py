@@ -13,7 +13,8 @@ side initialises its particles:
 
 With rho = alpha rho_w + (1 - alpha) rho_a from the (already set) alpha.water.
 
-On a mesh that does not follow the regions (the bed mesh, `foam_cases.bed_mesh`) the
+On a mesh that does not follow the regions (the bed mesh, `foam_cases.bed_mesh`, and the
+staircase, `foam_cases.staircase`) the
 initial alpha.water and U are set the same way, per cell centre (`region_fields`): a
 cell is water when its centre lies in a WATER region, and moves with that region's
 initial velocity; the water level is then right to half a cell, which the held levels

@@ -119,7 +119,8 @@ class ExtrudedMesh:
     @property
     def conforming(self) -> bool:
         """True when the cellZones are the scene's regions (a cell is all water or all
-        air at t = 0); False for a bed mesh (initial fields from the cell centres)."""
+        air at t = 0); False for a bed or staircase mesh (initial fields from the cell
+        centres)."""
         return self.style not in (MeshStyle.BED, MeshStyle.STAIRCASE)
 
 
