@@ -40,13 +40,13 @@ import numpy as np
 
 from geometry.model import SceneGeometry
 from geometry.series import atomic_write
-from foam_cases.case import CaseSettings, case_files, h_ref_value, open_boundaries, p_rgh_field, \
-    write_case
+from foam_cases.case import CaseSettings, alpha_field, case_files, h_ref_value, \
+    initial_velocities, open_boundaries, p_rgh_field, u_field, write_case
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
-from foam_cases.initial import cell_centres, hydrostatic_p_rgh
-from foam_cases.mesh import FoamMesh, check_supported, count_cells, patch_type, \
+from foam_cases.initial import cell_centres, hydrostatic_p_rgh, region_fields
+from foam_cases.mesh import FoamMesh, check_supported, count_cells, mesh_style, patch_type, \
     set_patch_types, write_extruded_msh
 from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
     write_line_sampling
@@ -93,15 +93,16 @@ class FoamResult:
 
 
 def build_mesh(geometry: SceneGeometry, case_dir: str | Path, *, cell_size: float,
-               thickness: float | None = None) -> FoamMesh:
+               thickness: float | None = None, style: str | None = None) -> FoamMesh:
     """Mesh the scene into ``case_dir/constant/polyMesh`` (gmsh -> gmshToFoam -> types).
+    style: the `foam_cases.mesh.MeshStyle` name (None / "auto": by the scene's shape).
 
     gmshToFoam needs a system/controlDict; a minimal one is written if absent (the
     case writer replaces it). FoamRunError when gmshToFoam fails or is missing.
     """
     case_dir = Path(case_dir)
     ext = write_extruded_msh(geometry, case_dir / "gmsh" / f"{geometry.scene}.msh",
-                             cell_size=cell_size, thickness=thickness)
+                             cell_size=cell_size, thickness=thickness, style=style)
     control = case_dir / "system" / "controlDict"
     if not control.exists():
         write_foam_file(control, {"application": "interFoam", "startFrom": "startTime",
@@ -120,13 +121,15 @@ def build_mesh(geometry: SceneGeometry, case_dir: str | Path, *, cell_size: floa
                            f"{ext.msh_path}")
     return FoamMesh(case_dir=case_dir, cell_size=float(cell_size), thickness=ext.thickness,
                     n_cells=n_cells, zones=ext.zones, patch_types=types,
-                    patch_kinds=dict(ext.patches), patch_faces=faces)
+                    patch_kinds=dict(ext.patches), patch_faces=faces,
+                    conforming=ext.conforming)
 
 
 def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings,
                         extra: Mapping[str, Mapping[str, Any]] | None) -> None:
     """Hydrostatic 0/p_rgh (`foam_cases.initial`) from the cell centres (written by
-    ``postProcess -func writeCellCentres``, removed again)."""
+    ``postProcess -func writeCellCentres``, removed again); on a mesh that does not
+    follow the regions also 0/alpha.water and 0/U (`region_fields`)."""
     run_utility(case, "postProcess", ["-func", "writeCellCentres", "-time", "0"],
                 log_name="writeCellCentres")
     centres = cell_centres(case)
@@ -134,8 +137,13 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
         (case / "0" / name).unlink(missing_ok=True)
     values = hydrostatic_p_rgh(geometry, centres, h_ref=h_ref_value(geometry),
                                rho_water=s.rho_water, rho_air=s.rho_air, gravity=s.gravity)
-    f = p_rgh_field(mesh, values, open_boundaries(geometry, mesh, s))
-    write_case(case, [f], {k: v for k, v in (extra or {}).items() if k == f.path})
+    open_ = open_boundaries(geometry, mesh, s)
+    files = [p_rgh_field(mesh, values, open_)]
+    if not mesh.conforming:
+        alpha, u = region_fields(geometry, centres, initial_velocities(geometry))
+        files += [alpha_field(mesh, alpha, open_), u_field(mesh, u, open_)]
+    paths = {f.path for f in files}
+    write_case(case, files, {k: v for k, v in (extra or {}).items() if k in paths})
 
 
 def make_gate_sets(case: Path, gate: Gate) -> None:
@@ -196,7 +204,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
              output_interval: float, out_dir: str | Path, n_procs: int = 1,
              max_co: float = 0.5, extra: Mapping[str, Mapping[str, Any]] | None = None,
              timeout_s: float | None = None, settings: Mapping[str, Any] | None = None,
-             progress: bool = False) -> FoamResult:
+             progress: bool = False, style: str | None = None) -> FoamResult:
     """Run `geometry` with interFoam; write ``out_dir/probes.csv`` and keep the case in
     ``out_dir/case`` (replaced if it exists).
 
@@ -207,8 +215,11 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     {"nCorrectors": 2}}}`` (None deletes a keyword). settings: further `CaseSettings`
     fields (rho_water, sigma, ...). timeout_s: wall-clock limit of the solver.
     progress: a status line on stderr every few seconds while interFoam runs.
+    style: the mesh style (`foam_cases.mesh.MeshStyle` name; None / "auto": structured
+    for rectilinear scenes, staircase for a channel over a curved bed).
     """
     check_supported(geometry)
+    mesh_style(style)  # a bad name fails here, before any meshing
     gate = gate_of(geometry, cell_size)  # NotImplementedError before any meshing
     s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
                      n_procs=n_procs, **dict(settings or {}))
@@ -236,7 +247,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
 
     mesh = None
     try:
-        mesh = build_mesh(geometry, case, cell_size=cell_size)
+        mesh = build_mesh(geometry, case, cell_size=cell_size, style=style)
         plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
         files = case_files(geometry, mesh, s, function_objects(plan), gate)
         write_case(case, files, extra)

@@ -257,11 +257,12 @@ def test_hydrostatic_parallel_matches_serial(openfoam, hydrostatic_runs):
 def test_crashes_are_reported_in_one_line(openfoam, tmp_path, monkeypatch):
     geo = martin_moyce_geometry(profile_stations=21)
     base = dict(cell_size=A / 8, end_time=0.3, output_interval=0.05)
-    blow = run_case(geo, out_dir=tmp_path / "blow", **base,
+    # a fixed step 40 times the stable one: the Courant number runs away before the end
+    blow = run_case(geo, out_dir=tmp_path / "blow", **{**base, "end_time": 1.0},
                     extra={"system/controlDict": {"adjustTimeStep": False, "deltaT": 0.02}})
     assert not blow.stable and "\n" not in blow.cause
     assert blow.cause.startswith("Courant number blew up") and "stopped at t = " in blow.cause
-    assert 0 < blow.t_end < 0.3
+    assert 0 < blow.t_end < 1.0
     fatal = run_case(geo, out_dir=tmp_path / "fatal", **base, extra={
         "system/fvSchemes": {"divSchemes": {"div(rhoPhi,U)": ("Gauss", "noSuchScheme")}}})
     assert not fatal.stable and "\n" not in fatal.cause

@@ -32,10 +32,10 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
                    "dam-break-janosi-sph-ci", "hydrostatic-tank-openfoam-ci",
                    "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci",
                    "dam-break-janosi-openfoam-ci", "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
-                   "spillway-chute-vattenfall-sph-ci"]
+                   "spillway-chute-vattenfall-sph-ci", "spillway-chute-vattenfall-openfoam-ci"]
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
     assert ("dam-break", "janosi", "openfoam") not in planned  # runs now (foam_cases/gate.py)
-    assert ("spillway-chute", None, "openfoam") in planned
+    assert not any(p[0] == "spillway-chute" for p in planned)  # runs now (staircase mesh)
 
 
 def test_full_matrix_covers_every_preset_resolution_and_solver():
@@ -87,7 +87,8 @@ def test_generated_makefile_lists_every_run_and_reruns_nothing_when_regenerated(
     assert code == 1 and "NO RESULT" in line
     table = write_table(tmp_path / "ci", m).read_text()
     assert table.count("missing (not run)") == len(m.runs)
-    assert "missing: interFoam v1912 is unstable on the unstructured mesh" in table
+    for p in m.planned:  # every planned run is listed as missing, with its reason
+        assert f"missing: {p.note}" in table
 
 
 def test_source_stamp_follows_content_not_mtime(tmp_path):
