@@ -67,6 +67,9 @@ class SolverConfig:
     h_factor: smoothing length h = h_factor * dp (DualSPHysics's coefh * sqrt(dim)).
     c0: speed of sound at rest [m/s] (resolved by the scene: given, or
         `c0_coefficient * sqrt(g H)`).
+    width: 3D only, the width [m] of the fluid slice between the side walls (y from 0
+        to width): depths and flow rates per unit width divide by it; 0 in 2D.
+    3D positions are rows (x, y, z); 2D scenes have rows (x, z).
     """
 
     dim: int = 2
@@ -93,6 +96,7 @@ class SolverConfig:
     periodic_x: float = 0.0  # period length in x [m]; 0: not periodic
     body_force_x: float = 0.0  # uniform body force per unit mass along x [m/s^2] (channel flows)
     no_slip: bool = True  # Adami walls: extrapolated wall velocity for no-slip (False: free slip)
+    width: float = 0.0  # 3D: the width of the fluid slice [m] (per-unit-width probes)
     open_boundaries: bool = False  # inlet/outlet buffer zones (sph.open_boundaries) are built
     float32: bool = False
 
@@ -125,6 +129,11 @@ class SolverConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 _fail(name, value, "a finite number >= 0")
+        if self.dim == 3 and not (isinstance(self.width, (int, float)) and math.isfinite(self.width)
+                                  and self.width > 0.0):
+            _fail("width", self.width, "a finite number > 0 in 3D (the slice between the side walls)")
+        if self.dim == 2 and self.width != 0.0:
+            _fail("width", self.width, "0 in 2D (a 2D run is per unit width)")
         if not 1.0 <= self.h_factor <= 3.0:
             _fail("h_factor", self.h_factor, "1 <= h/dp <= 3")
         if self.cfl > 1.0:

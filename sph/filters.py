@@ -25,11 +25,14 @@ def make_shepard(config: SolverConfig, grid: Grid):
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx = grid.shape[0]
     n_rows, neighbour_row = make_row_walk(grid)
+    three = config.dim == 3  # rows (x, y, z): the distance takes dy too
+    zr = config.dim - 1
 
     @numba.njit(parallel=True, fastmath=True)
     def shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, out):
         x = pos[0]
-        z = pos[1]
+        y = pos[1]
+        z = pos[zr]
         for i in numba.prange(n):
             if fluid[i] == 0.0:
                 out[i] = rho[i]
@@ -44,7 +47,11 @@ def make_shepard(config: SolverConfig, grid: Grid):
                     j = np.uint64(jj)
                     dx = x[i] - (x[j] + sh)
                     dz = z[i] - z[j]
-                    wij = w_kernel(dx * dx + dz * dz) * mass[j]
+                    r2 = dx * dx + dz * dz
+                    if three:
+                        dy = y[i] - y[j]
+                        r2 += dy * dy
+                    wij = w_kernel(r2) * mass[j]
                     num += wij
                     den += wij * inv_rho[j]
             out[i] = num / den

@@ -16,6 +16,9 @@ below rho0 (as in DualSPHysics: no suction that would glue fluid to walls); movi
 follow their body's prescribed velocity `body_vel[b]` (sph.boundaries). Inlet and outlet
 buffer particles (sph.open_boundaries) move with their own prescribed velocity,
 r^{n+1} = r^n + dt v, and keep their density (the buffer pass sets it).
+
+3D (rows x, y, z): every update also runs on row 2 (compile-time branches, so the 2D
+code is unchanged); a moving body's prescribed velocity (vx, vz) goes to rows 0 and 2.
 """
 from __future__ import annotations
 
@@ -35,6 +38,8 @@ def make_symplectic(config: SolverConfig):
     eps = config.xsph_eps
     xsph_on = eps > 0.0
     rho_floor = config.rho0
+    three = config.dim == 3
+    zr = config.dim - 1
 
     @numba.njit(parallel=True, fastmath=True)
     def predictor(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel, pos0, vel0, rho0):
@@ -51,6 +56,11 @@ def make_symplectic(config: SolverConfig):
             vel0[1, i] = uz
             rho0[i] = r
             k = kind[i]
+            if three:
+                w = pos[2, i]
+                uw = vel[2, i]
+                pos0[2, i] = w
+                vel0[2, i] = uw
             if k == FLUID:
                 mx = ux
                 mz = uz
@@ -61,18 +71,28 @@ def make_symplectic(config: SolverConfig):
                 pos[1, i] = z + half * mz
                 vel[0, i] = ux + half * ace[0, i]
                 vel[1, i] = uz + half * ace[1, i]
+                if three:
+                    mw = uw
+                    if xsph_on:
+                        mw += eps * xsph[2, i]
+                    pos[2, i] = w + half * mw
+                    vel[2, i] = uw + half * ace[2, i]
                 rho[i] = r + half * arho[i]
             elif k >= INLET:
                 pos[0, i] = x + half * ux
                 pos[1, i] = z + half * uz
+                if three:
+                    pos[2, i] = w + half * uw
             else:
                 rho[i] = max(r + half * arho[i], rho_floor)
                 if k == MOVING:
                     b = body[i]
                     vel[0, i] = body_vel[b, 0]
-                    vel[1, i] = body_vel[b, 1]
-                    pos[0, i] = x + half * body_vel[b, 0]
-                    pos[1, i] = z + half * body_vel[b, 1]
+                    vel[zr, i] = body_vel[b, 1]
+                    pos[0, i] = pos0[0, i] + half * body_vel[b, 0]
+                    pos[zr, i] = pos0[zr, i] + half * body_vel[b, 1]
+                    if three:
+                        vel[1, i] = 0.0
 
     @numba.njit(parallel=True, fastmath=True)
     def corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel, pos0, vel0, rho0):
@@ -93,17 +113,26 @@ def make_symplectic(config: SolverConfig):
                 pos[1, i] = pos0[1, i] + dt * mz
                 vel[0, i] = ux
                 vel[1, i] = uz
+                if three:
+                    uw = vel0[2, i] + dt * ace[2, i]
+                    mw = 0.5 * (vel0[2, i] + uw)
+                    if xsph_on:
+                        mw += eps * xsph[2, i]
+                    pos[2, i] = pos0[2, i] + dt * mw
+                    vel[2, i] = uw
                 rho[i] = rn
             elif k >= INLET:
                 pos[0, i] = pos0[0, i] + dt * vel0[0, i]
                 pos[1, i] = pos0[1, i] + dt * vel0[1, i]
+                if three:
+                    pos[2, i] = pos0[2, i] + dt * vel0[2, i]
                 rho[i] = rho0[i]
             else:
                 rho[i] = max(rn, rho_floor)
                 if k == MOVING:
                     b = body[i]
                     pos[0, i] = pos0[0, i] + dt * body_vel[b, 0]
-                    pos[1, i] = pos0[1, i] + dt * body_vel[b, 1]
+                    pos[zr, i] = pos0[zr, i] + dt * body_vel[b, 1]
 
     return predictor, corrector
 
@@ -113,6 +142,8 @@ def make_verlet(config: SolverConfig):
     eps = config.xsph_eps
     xsph_on = eps > 0.0
     rho_floor = config.rho0
+    three = config.dim == 3
+    zr = config.dim - 1
 
     @numba.njit(parallel=True, fastmath=True)
     def verlet(n, dt, euler, pos, vel, rho, ace, arho, xsph, kind, body, body_vel, vel_m1, rho_m1):
@@ -146,18 +177,32 @@ def make_verlet(config: SolverConfig):
                 vel_m1[1, i] = uz
                 vel[0, i] = nx
                 vel[1, i] = nz
+                if three:
+                    uw = vel[2, i]
+                    aw = ace[2, i]
+                    nw = uw + dt * aw if euler else vel_m1[2, i] + dt2 * aw
+                    mw = uw
+                    if xsph_on:
+                        mw += eps * xsph[2, i]
+                    pos[2, i] += dt * mw + half_dt2 * aw
+                    vel_m1[2, i] = uw
+                    vel[2, i] = nw
                 rho[i] = rnew
             elif k >= INLET:
                 rho_m1[i] = r
                 pos[0, i] += dt * vel[0, i]
                 pos[1, i] += dt * vel[1, i]
+                if three:
+                    pos[2, i] += dt * vel[2, i]
             else:
                 rho[i] = max(rnew, rho_floor)
                 if k == MOVING:
                     b = body[i]
                     vel[0, i] = body_vel[b, 0]
-                    vel[1, i] = body_vel[b, 1]
+                    vel[zr, i] = body_vel[b, 1]
                     pos[0, i] += dt * body_vel[b, 0]
-                    pos[1, i] += dt * body_vel[b, 1]
+                    pos[zr, i] += dt * body_vel[b, 1]
+                    if three:
+                        vel[1, i] = 0.0
 
     return verlet

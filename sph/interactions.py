@@ -24,6 +24,8 @@ kernel weight) with unsigned neighbour indices, one sqrt and one division per pa
 (DESIGN.md performance notes). The time-step bound max_j |h vr / (r2 + eta2)| of
 eq. 3.44 is replaced by the L4 norm (sum_j mu_ij^4)^(1/4) >= max_j |mu_ij|: it can only
 shorten the step and, unlike a running max, it vectorises.
+
+With ``config.dim == 3`` the loop is `sph.interactions3d`'s (positions (x, y, z)).
 """
 from __future__ import annotations
 
@@ -45,8 +47,10 @@ FLUID = 0
 
 @lru_cache(maxsize=None)
 def make_interactions(config: SolverConfig, grid: Grid):
-    if config.dim != 2:
-        raise NotImplementedError("the 3D interaction loop is not built yet (dim=3)")
+    if config.dim == 3:  # the same physics with a y component (a separate loop: 2D stays as is)
+        from sph.interactions3d import make_interactions3d  # noqa: PLC0415
+
+        return make_interactions3d(config, grid)
     w_kernel, fac_kernel = make_kernel(config.kernel, config.dim, config.h)
     viscosity = make_viscosity(config)
     diffusion = make_density_diffusion(config)

@@ -19,6 +19,9 @@ vr = v_ij . x_ij and the shared reciprocal ``inv = 1 / ((r2 + eta2) (rho_i + rho
   too fast Poiseuille flow (tests/test_sph_channel_flows.py). Particles never come
   within 0.03 h of each other, so the smaller eta cannot blow up.
 The SPS turbulence stress term (thesis 3.28-3.30) lives in `sph.sps`.
+
+3D (sph.interactions3d): the same terms with the third component dy = y_i - y_j;
+`pressure_pair3` and ``make_viscosity(config, dim=3)`` return (x, y, z) components.
 """
 from __future__ import annotations
 
@@ -38,10 +41,21 @@ def pressure_pair(mj, f, dx, dz, p_rho2_sum):
     return s * dx, s * dz
 
 
+@_inline
+def pressure_pair3(mj, f, dx, dy, dz, p_rho2_sum):
+    """3D twin of `pressure_pair`: (x, y, z) components of -m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W."""
+    s = -mj * p_rho2_sum * f
+    return s * dx, s * dy, s * dz
+
+
 @lru_cache(maxsize=None)
-def make_viscosity(config: SolverConfig):
-    """The viscous pair term the configuration asks for (artificial or laminar)."""
+def make_viscosity(config: SolverConfig, dim: int = 2):
+    """The viscous pair term the configuration asks for (artificial or laminar); with
+    dim=3 the twin with the y component: f(mj, f, dx, dy, dz, r2, dvx, dvy, dvz, vr,
+    c_sum, inv) -> (x, y, z)."""
     h = config.h
+    if dim == 3:
+        return _make_viscosity3(config)
     if config.viscosity is Viscosity.ARTIFICIAL:
         alpha_h = config.alpha * h
 
@@ -65,3 +79,30 @@ def make_viscosity(config: SolverConfig):
         return s * dvx, s * dvz
 
     return laminar
+
+
+def _make_viscosity3(config: SolverConfig):
+    """3D twins of the artificial and laminar terms above (same formulas, same eta2)."""
+    h = config.h
+    if config.viscosity is Viscosity.ARTIFICIAL:
+        alpha_h = config.alpha * h
+
+        @_inline
+        def artificial3(mj, f, dx, dy, dz, r2, dvx, dvy, dvz, vr, c_sum, inv):
+            """Monaghan (1992) artificial viscosity, thesis eqs. 3.24-3.25, in 3D."""
+            s = mj * alpha_h * c_sum * min(vr, 0.0) * inv * f
+            return s * dx, s * dy, s * dz
+
+        return artificial3
+
+    four_nu = 4.0 * config.nu
+    eta2 = 0.01 * h * h
+    eta_nu2 = 0.001 * h * h
+
+    @_inline
+    def laminar3(mj, f, dx, dy, dz, r2, dvx, dvy, dvz, vr, c_sum, inv):
+        """Lo & Shao (2002) laminar viscosity, thesis eq. 3.27, in 3D."""
+        s = mj * four_nu * f * r2 * inv * (r2 + eta2) / (r2 + eta_nu2)
+        return s * dvx, s * dvy, s * dvz
+
+    return laminar3

@@ -165,19 +165,33 @@ def make_row_walk(grid: Grid):
             for j in range(lo, hi): ...   # neighbour x is x[j] + sh
 
     i.e. the 3 (2D) rows of cells around it, each in 1 part, or 2 when periodic in x
-    (the far part shifted by one period, see `row_part`). One walk for every loop."""
-    if grid.dim != 2:
-        raise NotImplementedError("the row walk is built for 2D grids (dim=2) only")
+    (the far part shifted by one period, see `row_part`). One walk for every loop.
+
+    3D: the 9 rows (iz - 1 .. iz + 1) x (iy - 1 .. iy + 1); with the cell index
+    c = ix + ncx (iz + ncz iy) row (rz, ry) starts ncx rz + ncx ncz ry cells from c."""
     row_part = make_neighbour_functions(grid)[2]
     ncx = grid.shape[0]
     nparts = 2 if grid.period_x > 0.0 else 1
+    if grid.dim == 2:
+
+        @numba.njit(inline="always")
+        def neighbour_row(start, c, ix, row):
+            r = row // nparts
+            return row_part(start, c + (r - 1) * ncx, ix, row - r * nparts)
+
+        return 3 * nparts, neighbour_row
+
+    ncz = grid.shape[-1]
+    plane = ncx * ncz
 
     @numba.njit(inline="always")
-    def neighbour_row(start, c, ix, row):
+    def neighbour_row3(start, c, ix, row):
         r = row // nparts
-        return row_part(start, c + (r - 1) * ncx, ix, row - r * nparts)
+        rz = r % 3
+        ry = r // 3
+        return row_part(start, c + (rz - 1) * ncx + (ry - 1) * plane, ix, row - r * nparts)
 
-    return 3 * nparts, neighbour_row
+    return 9 * nparts, neighbour_row3
 
 
 @numba.njit(parallel=True)

@@ -21,6 +21,7 @@ import numpy as np
 from geometry.particles import ParticleKind
 from sph.config import Integrator, SolverConfig
 from sph.neighbours import Grid
+from sph.sps import sps_rows
 
 
 __all__ = ["ParticleKind", "ParticleState", "allocate_state"]
@@ -59,6 +60,7 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
     cap = max(int(capacity or n), n)
     f8 = np.float32 if config.float32 else np.float64  # precision of every real array
     kind = np.asarray(kind)
+    n_tau, n_grad = sps_rows(dim)
 
     def filled(values, dtype, rows=None):
         out = np.zeros((cap,) if rows is None else (rows, cap), dtype)
@@ -89,7 +91,7 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         # reorder scratch (sph.step permute): rows pos | vel | [vel_m1] | [tau];
         # scalars rho | mass | fluid | rho_m1
         "scratch_rows": np.zeros((2 * dim + (0 if config.integrator is Integrator.SYMPLECTIC else dim)
-                                  + (3 if config.sps else 0), cap), f8),
+                                  + (n_tau if config.sps else 0), cap), f8),
         "scratch_f8": np.zeros((4, cap), f8),
         "scratch_i8": np.zeros(cap, np.int8),
         "scratch_i16": np.zeros(cap, np.int16),
@@ -102,8 +104,8 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         a["vel_m1"] = a["vel"].copy()
         a["rho_m1"] = a["rho"].copy()
     if config.sps:
-        a["tau"] = np.zeros((3, cap), f8)
-        a["grad_v"] = np.zeros((4, cap), f8)
+        a["tau"] = np.zeros((n_tau, cap), f8)
+        a["grad_v"] = np.zeros((n_grad, cap), f8)
     if config.xsph_eps > 0.0:
         a["xsph"] = np.zeros((dim, cap), f8)
     if config.shepard_every > 0:

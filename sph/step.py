@@ -31,7 +31,7 @@ from sph.integrators import make_symplectic, make_verlet
 from sph.interactions import make_interactions
 from sph.neighbours import Grid, make_neighbour_functions
 from sph.open_boundaries import make_open_boundaries
-from sph.sps import make_sps_stress
+from sph.sps import make_sps_stress, sps_rows
 from sph.timestep import make_time_step
 from sph.walls import make_adami_walls
 
@@ -98,6 +98,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     dim = config.dim
     off_m1 = 2 * dim  # scratch_rows layout: pos | vel | [vel_m1] | [tau]
     off_tau = off_m1 + (0 if symplectic else dim)
+    n_tau = sps_rows(dim)[0]  # tau/rho^2 components: 3 (2D), 6 (3D)
 
     @numba.njit(parallel=True, boundscheck=False)
     def permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
@@ -114,7 +115,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                     scratch_rows[off_m1 + d, i] = vel_m1[d, j]
                 scratch_f8[3, i] = rho_m1[j]
             if sps_on:
-                for d in range(3):
+                for d in range(n_tau):
                     scratch_rows[off_tau + d, i] = tau[d, j]
             scratch_f8[0, i] = rho[j]
             scratch_f8[1, i] = mass[j]
@@ -130,7 +131,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                     vel_m1[d, i] = scratch_rows[off_m1 + d, i]
                 rho_m1[i] = scratch_f8[3, i]
             if sps_on:
-                for d in range(3):
+                for d in range(n_tau):
                     tau[d, i] = scratch_rows[off_tau + d, i]
             rho[i] = scratch_f8[0, i]
             mass[i] = scratch_f8[1, i]

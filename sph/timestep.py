@@ -23,6 +23,7 @@ def make_time_step(config: SolverConfig):
     h = config.h
     ct = config.cfl
     dt_nu = 0.125 * h * h / config.nu if (config.laminar and config.nu > 0.0) else 1.0e300
+    three = config.dim == 3  # |f_i| takes the y component too
 
     @numba.njit(parallel=True, fastmath=True)
     def time_step(n, ace, cs, visc_bound, fluid):
@@ -30,7 +31,10 @@ def make_time_step(config: SolverConfig):
         cmax = 0.0
         bmax = 0.0
         for i in numba.prange(n):
-            a2 = (ace[0, i] * ace[0, i] + ace[1, i] * ace[1, i]) * fluid[i]
+            a2 = ace[0, i] * ace[0, i] + ace[1, i] * ace[1, i]
+            if three:
+                a2 += ace[2, i] * ace[2, i]
+            a2 *= fluid[i]
             a2max = max(a2max, a2)
             cmax = max(cmax, cs[i])
             bmax = max(bmax, visc_bound[i])

@@ -54,25 +54,33 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
     gz = -config.gravity
     no_slip = config.no_slip
 
+    three = config.dim == 3
+    zr = config.dim - 1  # the row of z: 1 in 2D, 2 in 3D
+
     @numba.njit(parallel=True, fastmath=True, boundscheck=False)
     def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv):
         x = pos[0]
-        z = pos[1]
+        y = pos[1]  # z in 2D: read only in 3D
+        z = pos[zr]
         for i in numba.prange(n):
             if fluid[i] != 0.0:
                 if no_slip:
                     wall_dv[0, i] = 0.0
                     wall_dv[1, i] = 0.0
+                    if three:
+                        wall_dv[2, i] = 0.0
                 continue
             c = cell[i]
             ix = c % ncx
             xi = x[i]
+            yi = y[i]
             zi = z[i]
             wsum = 0.0
             psum = 0.0
             rx = 0.0
             rz = 0.0
             ux = 0.0
+            uy = 0.0
             uz = 0.0
             for row in range(n_rows):
                 lo, hi, sh = neighbour_row(start, c, ix, row)
@@ -80,14 +88,20 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
                     j = np.uint64(jj)
                     dx = xi - (x[j] + sh)
                     dz = zi - z[j]
-                    w = w_kernel(dx * dx + dz * dz) * fluid[j]
+                    r2 = dx * dx + dz * dz
+                    if three:
+                        dy = yi - y[j]
+                        r2 += dy * dy
+                    w = w_kernel(r2) * fluid[j]
                     wsum += w
                     psum += press[j] * w
                     rw = rho[j] * w
                     rx += rw * dx
                     rz += rw * dz
                     ux += vel[0, j] * w
-                    uz += vel[1, j] * w
+                    uz += vel[zr, j] * w
+                    if three:
+                        uy += vel[1, j] * w
             bx = 0.0
             bz = 0.0
             if kind[i] == MOVING:
@@ -100,13 +114,19 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
                 rho[i] = rho0 * (p * inv_b + 1.0) ** inv_gamma
                 if no_slip:
                     wall_dv[0, i] = bx - ux / wsum
-                    wall_dv[1, i] = bz - uz / wsum
+                    wall_dv[zr, i] = bz - uz / wsum
+                    if three:
+                        wall_dv[1, i] = -uy / wsum
             else:
                 rho[i] = rho0
                 if no_slip:
                     wall_dv[0, i] = 0.0
                     wall_dv[1, i] = 0.0
+                    if three:
+                        wall_dv[2, i] = 0.0
             vel[0, i] = bx
-            vel[1, i] = bz
+            vel[zr, i] = bz
+            if three:
+                vel[1, i] = 0.0
 
     return adami
