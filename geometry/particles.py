@@ -262,3 +262,49 @@ def _conforming_walls(geometry: SceneGeometry, domain: np.ndarray, dp: float, n_
                 q = q[:, ~near]
             out.append(q)
     return np.hstack(out)
+
+
+def slice_rows(width: float, dp: float) -> np.ndarray:
+    """y of the lattice rows across a 3D slice of `width` (a multiple of dp): (k + 1/2) dp."""
+    ny = int(round(width / dp))
+    if ny < 1 or abs(ny * dp - width) > 1e-9 * max(width, dp):
+        raise ValueError(f"width={width!r} is not allowed: a positive multiple of dp = {dp!r}")
+    return (np.arange(ny) + 0.5) * dp
+
+
+def extrude(pos2: np.ndarray, width: float, dp: float) -> tuple[np.ndarray, np.ndarray]:
+    """The 2D section `pos2` (2, N) (rows x, z) repeated on the lattice rows across a slice
+    0 <= y <= width: (pos (3, N ny) rows (x, y, z), index (N ny,) of each point's 2D
+    particle), ordered row by row in y."""
+    y = slice_rows(width, dp)
+    n = pos2.shape[1]
+    pos = np.empty((3, n * y.size))
+    pos[0] = np.tile(pos2[0], y.size)
+    pos[1] = np.repeat(y, n)
+    pos[2] = np.tile(pos2[1], y.size)
+    return pos, np.tile(np.arange(n), y.size)
+
+
+def side_walls(footprint: np.ndarray, width: float, dp: float, n_layers: int) -> np.ndarray:
+    """Fixed-wall particles (3, M) of the two side walls of a 3D slice: n_layers lattice
+    layers at y = -(l + 1/2) dp and width + (l + 1/2) dp under every x-z point of
+    `footprint` (2, K) (the section's fluid, wall and buffer particles and the lattice
+    points of the domain, so the walls stand wherever the water can go), layer by layer
+    (each layer in footprint order)."""
+    fp = footprint
+    ys = np.concatenate([-(np.arange(n_layers) + 0.5) * dp, width + (np.arange(n_layers) + 0.5) * dp])
+    k = fp.shape[1]
+    out = np.empty((3, k * ys.size))
+    out[0] = np.tile(fp[0], ys.size)
+    out[1] = np.repeat(ys, k)
+    out[2] = np.tile(fp[1], ys.size)
+    return out
+
+
+def domain_lattice(geometry: SceneGeometry, origin: tuple[float, float], dp: float) -> np.ndarray:
+    """(2, K) lattice points inside the domain polygon (water and air)."""
+    domain = np.asarray(geometry.domain_polygon, dtype=float)
+    lo, hi = domain.min(axis=0), domain.max(axis=0)
+    x, z = lattice_points(origin, dp, lo, hi)
+    keep = points_in_polygon(domain, x, z)
+    return np.vstack([x[keep], z[keep]])

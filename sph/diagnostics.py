@@ -48,9 +48,12 @@ class HealthCheck:
     """Evaluates `Health` on a state; built once per run from the scene geometry."""
 
     def __init__(self, *, rho0: float, max_density_deviation: float, container,
-                 wall_lines, open_lines):
+                 wall_lines, open_lines, width: float = 0.0):
+        """`width` > 0: a 3D slice 0 <= y <= width between side walls (positions x, y, z);
+        fluid beyond either side wall counts as through the wall too."""
         from matplotlib.path import Path as MplPath
 
+        self.width = float(width)
         self.rho0 = rho0
         self.limit = max_density_deviation
         self.container = MplPath(np.asarray(container)) if container is not None else None
@@ -87,13 +90,16 @@ class HealthCheck:
     def _through_wall(self, pos: np.ndarray) -> np.ndarray:
         if self.container is None or pos.shape[1] == 0:
             return np.zeros(0, dtype=int)
-        pts = pos[:2].T
+        pts = pos[[0, -1]].T  # the x-z section (2D rows x, z; 3D rows x, y, z)
         outside = np.nonzero(~self.container.contains_points(pts, radius=1e-12))[0]
+        sides = np.zeros(0, dtype=int)
+        if self.width > 0.0:
+            sides = np.nonzero((pos[1] < 0.0) | (pos[1] > self.width))[0]
         if outside.size == 0:
-            return outside
+            return sides
         d_wall = _distance_to_segments(pts[outside], self.wall_segs)
         d_open = _distance_to_segments(pts[outside], self.open_segs)
-        return outside[d_wall < d_open]
+        return np.union1d(outside[d_wall < d_open], sides)
 
     @staticmethod
     def _fmt(p) -> str:

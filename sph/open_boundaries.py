@@ -1,4 +1,10 @@
-"""Inlet and outlet buffer zones (Federico et al. 2012; Tafuni et al. 2018), 2D.
+"""Inlet and outlet buffer zones (Federico et al. 2012; Tafuni et al. 2018), 2D and 3D.
+
+3D (rows x, y, z): the segments are the x-z traces of planes across the slice's width;
+buffers are the 2D lattice bands repeated on every y row (sph.run extrudes them), a
+recycled buffer particle keeps its y, outlet particles take the y velocity from the
+fluid too, and the level lines' kernel columns (the planar marginal of the 3D kernel)
+are divided by the width, so d is the width-averaged depth.
 
 Inlet (a straight segment p0-p1 of an INLET boundary, unit normal n into the fluid,
 tangent t, length L): buffer particles fill the band of `layers` lattice rows behind the
@@ -70,6 +76,7 @@ from sph.config import SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 from sph.probes import kernel_marginal_table, marginal_at
+from sph.sps import sps_rows
 
 FLUID, INLET, OUTLET = 0, 3, 4
 FAR = 1.0e30  # a removed particle is moved here: outside every grid
@@ -216,11 +223,17 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     inv_gamma = 1.0 / config.gamma
     verlet = config.integrator.value == "verlet"
     sps_on = config.sps
+    three = config.dim == 3  # rows (x, y, z): y is carried (the slice's lattice row)
+    zr = config.dim - 1
+    n_tau = sps_rows(config.dim)[0]
+    # kernel columns sum over the slice's width in 3D: depth = column / (rho0 width)
+    inv_width = 1.0 / config.width if three else 1.0
 
     @numba.njit(parallel=True, fastmath=True, boundscheck=False)
     def outlet_state(n, pos, vel, rho, kind, cell, start, outlets):
         x = pos[0]
-        z = pos[1]
+        y = pos[1]  # z in 2D: read only in 3D
+        z = pos[zr]
         for i in numba.prange(n):
             if kind[i] != OUTLET:
                 continue
@@ -228,6 +241,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
             ix = c % ncx
             wsum = 0.0
             ux = 0.0
+            uy = 0.0
             uz = 0.0
             rs = 0.0
             for row in range(n_rows):
@@ -238,10 +252,16 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                         continue
                     dx = x[i] - (x[j] + sh)
                     dz = z[i] - z[j]
-                    w = w_kernel(dx * dx + dz * dz)
+                    r2 = dx * dx + dz * dz
+                    if three:
+                        dy = y[i] - y[j]
+                        r2 += dy * dy
+                    w = w_kernel(r2)
                     wsum += w
                     ux += vel[0, j] * w
-                    uz += vel[1, j] * w
+                    uz += vel[zr, j] * w
+                    if three:
+                        uy += vel[1, j] * w
                     rs += rho[j] * w
             # the outlet this particle belongs to: the nearest segment line
             best = 0
@@ -255,7 +275,9 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 continue  # a held level: state set by open_pass and at creation
             if wsum > 0.0:
                 vel[0, i] = ux / wsum
-                vel[1, i] = uz / wsum
+                vel[zr, i] = uz / wsum
+                if three:
+                    vel[1, i] = uy / wsum
                 rho[i] = rs / wsum
 
     sqrt_g = math.sqrt(config.gravity)
@@ -295,7 +317,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 if inlets[b, LEVEL_MODE] != 1.0:
                     continue
                 rx = pos[0, i] - inlets[b, P0X]
-                rz = pos[1, i] - inlets[b, P0Z]
+                rz = pos[zr, i] - inlets[b, P0Z]
                 off = abs(side * (rx * inlets[b, NX] + rz * inlets[b, NZ]) - inlets[b, BAND])
                 if off >= support:
                     continue
@@ -303,7 +325,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 # the line runs past the segment's ends, so water above a held level counts
                 if -inlets[b, BAND] <= along <= inlets[b, LENGTH] + inlets[b, BAND]:
                     w = mass[i] * marginal_at(table, off * inv_ds)
-                    flux[b] += w * (vel[0, i] * inlets[b, NX] + vel[1, i] * inlets[b, NZ])
+                    flux[b] += w * (vel[0, i] * inlets[b, NX] + vel[zr, i] * inlets[b, NZ])
                     column[b] += w
         for b in range(nin):
             if inlets[b, LEVEL_MODE] != 1.0:
@@ -313,7 +335,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
             if column[b] > 0.0:
                 relax = min(dt * sqrt_g / (RELAX_WAVE_TIMES * math.sqrt(held)), 1.0)
                 inlets[b, MEAN] += relax * (flux[b] / column[b] - inlets[b, MEAN])
-            depth = column[b] * inv_rho0
+            depth = column[b] * inv_rho0 * inv_width
             u = inlets[b, MEAN] + side * sqrt_g / math.sqrt(held) * (held - depth)
             inlets[b, SPEED] = max(u, 0.0)
 
@@ -338,7 +360,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
             if k == INLET:
                 for b in range(inlets.shape[0]):
                     rx = pos[0, i] - inlets[b, P0X]
-                    rz = pos[1, i] - inlets[b, P0Z]
+                    rz = pos[zr, i] - inlets[b, P0Z]
                     along = rx * inlets[b, TX] + rz * inlets[b, TZ]
                     normal = rx * inlets[b, NX] + rz * inlets[b, NZ]
                     if along < -0.5 * inlets[b, LENGTH] or along > 1.5 * inlets[b, LENGTH]:
@@ -347,7 +369,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                         continue  # another inlet's buffer
                     if inlets[b, LEVEL_MODE] != 0.0:
                         vel[0, i] = inlets[b, SPEED] * inlets[b, NX]
-                        vel[1, i] = inlets[b, SPEED] * inlets[b, NZ]
+                        vel[zr, i] = inlets[b, SPEED] * inlets[b, NZ]
                     if normal < 0.0:
                         break
                     if m >= capacity:
@@ -356,9 +378,12 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     # the new buffer particle one band depth upstream, same state
                     depth = inlets[b, DEPTH]
                     pos[0, m] = pos[0, i] - depth * inlets[b, NX]
-                    pos[1, m] = pos[1, i] - depth * inlets[b, NZ]
+                    pos[zr, m] = pos[zr, i] - depth * inlets[b, NZ]
                     vel[0, m] = vel[0, i]
-                    vel[1, m] = vel[1, i]
+                    vel[zr, m] = vel[zr, i]
+                    if three:
+                        pos[1, m] = pos[1, i]
+                        vel[1, m] = 0.0
                     rho[m] = rho[i]
                     mass[m] = mass[i]
                     kind[m] = INLET
@@ -366,10 +391,12 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     fluid[m] = 1.0
                     if verlet:
                         vel_m1[0, m] = vel[0, i]
-                        vel_m1[1, m] = vel[1, i]
+                        vel_m1[zr, m] = vel[zr, i]
+                        if three:
+                            vel_m1[1, m] = 0.0
                         rho_m1[m] = rho[i]
                     if sps_on:
-                        for d in range(3):
+                        for d in range(n_tau):
                             tau[d, m] = 0.0
                     m += 1
                     kind[i] = FLUID
@@ -380,7 +407,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
             elif k == FLUID or k == OUTLET:
                 for b in range(outlets.shape[0]):
                     rx = pos[0, i] - outlets[b, P0X]
-                    rz = pos[1, i] - outlets[b, P0Z]
+                    rz = pos[zr, i] - outlets[b, P0Z]
                     along = rx * outlets[b, TX] + rz * outlets[b, TZ]
                     normal = rx * outlets[b, NX] + rz * outlets[b, NZ]
                     if along < -outlets[b, DEPTH] or along > outlets[b, LENGTH] + outlets[b, DEPTH]:
@@ -390,10 +417,10 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     held = outlets[b, LEVEL_MODE] != 0.0
                     if held and k == OUTLET:
                         vel[0, i] = outlets[b, SPEED] * outlets[b, NX]
-                        vel[1, i] = outlets[b, SPEED] * outlets[b, NZ]
+                        vel[zr, i] = outlets[b, SPEED] * outlets[b, NZ]
                         if normal > outlets[b, DEPTH]:  # re-enter the band one depth back
                             pos[0, i] -= outlets[b, DEPTH] * outlets[b, NX]
-                            pos[1, i] -= outlets[b, DEPTH] * outlets[b, NZ]
+                            pos[zr, i] -= outlets[b, DEPTH] * outlets[b, NZ]
                         break
                     if normal <= 0.0:
                         break
@@ -403,7 +430,9 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                         ob_mass[1] += mass[i]
                     if held or normal > outlets[b, DEPTH]:
                         pos[0, i] = FAR
-                        pos[1, i] = FAR
+                        pos[zr, i] = FAR
+                        if three:
+                            pos[1, i] = FAR
                         ob_count[2] += 1
                     break
             if full:

@@ -21,6 +21,12 @@
 * Pressure sensor: Shepard-normalised interpolation of the fluid pressure,
   P(x) = sum_j P_j V_j W / sum_j V_j W over fluid neighbours, V_j = m_j / rho_j;
   0 when no fluid is within the kernel support.
+
+3D (a slice 0 <= y <= width, positions (x, y, z)): a depth line is the vertical plane at
+x across the slice, the marginal is the planar one W1(s) = int int W dy dz, and depth and
+flow rate are divided by the width: the width-averaged depth and the flow rate per unit
+width, (1 / width) int int rho_I dy dz / rho0 = sum_j m_j W1(|x - x_j|) / (rho0 width),
+comparable with 2D as they are. Pressure sensors are read on the centreline y = width/2.
 """
 from __future__ import annotations
 
@@ -53,10 +59,16 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
     """njit interp(points (2, M), pos, mass, rho, press, fluid, cell, start) -> (3, M):
     rows: interpolated density sum m W, Shepard sum V W, and sum P V W (fluid only)."""
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
-    ncx, ncz = grid.shape[0], grid.shape[1]
-    x0, z0 = grid.origin[0], grid.origin[1]
+    ncx, ncz = grid.shape[0], grid.shape[-1]
+    x0, z0 = grid.origin[0], grid.origin[-1]
     inv_cell = 1.0 / grid.cell
     period = grid.period_x
+    three = config.dim == 3
+    zr = config.dim - 1
+    # 3D: the sensors sit on the centreline of the slice
+    py = 0.5 * config.width
+    iy = int(np.floor((py - grid.origin[1]) * inv_cell)) + 1 if three else 0
+    oys = (-1, 0, 1) if three else (0,)
 
     @numba.njit(parallel=True, fastmath=True)
     def interp(points, pos, mass, rho, press, fluid, start):
@@ -72,18 +84,23 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
             s_rho = 0.0
             s_v = 0.0
             s_p = 0.0
-            for oz in range(-1, 2):
-                for ox in range(-1, 2):
-                    jx, sh = wrap_column(ix + ox, ncx, period)
-                    c = jx + ncx * (iz + oz)
-                    for j in range(start[c], start[c + 1]):
-                        dx = px - (pos[0, j] + sh)
-                        dz = pz - pos[1, j]
-                        w = w_kernel(dx * dx + dz * dz) * mass[j] * fluid[j]
-                        v = w / rho[j]
-                        s_rho += w
-                        s_v += v
-                        s_p += v * press[j]
+            for oy in oys:
+                for oz in range(-1, 2):
+                    for ox in range(-1, 2):
+                        jx, sh = wrap_column(ix + ox, ncx, period)
+                        c = jx + ncx * (iz + oz + ncz * (iy + oy))
+                        for j in range(start[c], start[c + 1]):
+                            dx = px - (pos[0, j] + sh)
+                            dz = pz - pos[zr, j]
+                            r2 = dx * dx + dz * dz
+                            if three:
+                                dy = py - pos[1, j]
+                                r2 += dy * dy
+                            w = w_kernel(r2) * mass[j] * fluid[j]
+                            v = w / rho[j]
+                            s_rho += w
+                            s_v += v
+                            s_p += v * press[j]
             out[0, k] = s_rho
             out[1, k] = s_v
             out[2, k] = s_p
@@ -97,9 +114,12 @@ def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
     """W1(s) = int W(sqrt(s^2 + z^2)) dz on s_k = k 2h / n, k = 0..n (W1(2h) = 0).
 
     Composite Simpson rule over z in [0, sqrt(4h^2 - s^2)] (W is even in z) with 400
-    intervals: exact to ~1e-9 of W1(0) (tests check int W1 ds = 1/2 in 2D)."""
+    intervals: exact to ~1e-9 of W1(0) (tests check int W1 ds = 1/2 in 2D).
+    3D: the planar marginal W1(s) = int int W dy dz = 2 pi int_0^R W(sqrt(s^2 + r^2)) r dr,
+    R = sqrt(4h^2 - s^2), by the same rule (int W1 ds = 1/2 again)."""
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h, fastmath=False)
     support = config.support
+    planar = config.dim == 3
 
     @numba.njit
     def build(n, m):
@@ -108,6 +128,13 @@ def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
             s = k * support / n
             top = np.sqrt(max(support * support - s * s, 0.0))
             dz = top / m
+            if planar:
+                acc = top * w_kernel(s * s + top * top)
+                for i in range(1, m):
+                    z = i * dz
+                    acc += (4.0 if i % 2 else 2.0) * z * w_kernel(s * s + z * z)
+                table[k] = 2.0 * np.pi * acc * dz / 3.0
+                continue
             acc = w_kernel(s * s) + w_kernel(s * s + top * top)
             for i in range(1, m):
                 z = i * dz
@@ -131,14 +158,15 @@ def make_column_integral(config: SolverConfig, grid: Grid):
     """njit column(xs, zlo, zhi, pos, mass, weight, start) -> sum_j m_j w_j W1(|x - x_j|)
     over particles with zlo <= z_j <= zhi, for every line x in xs (w = the fluid factor
     for a depth, fluid factor x u_x for a flow rate)."""
-    if config.dim != 2:
-        raise NotImplementedError("depth lines are built for 2D scenes (dim=2) only")
     table = kernel_marginal_table(config)
     n_tab = table.size - 1
     inv_ds = n_tab / config.support
     support = config.support
-    ncx, ncz = grid.shape[0], grid.shape[1]
-    x0, z0 = grid.origin[0], grid.origin[1]
+    ncx, ncz = grid.shape[0], grid.shape[-1]
+    x0, z0 = grid.origin[0], grid.origin[-1]
+    zr = config.dim - 1
+    # 3D: the whole width of the grid (every y cell row); 2D: the one row iy = 0
+    iy_lo, iy_hi = (1, grid.shape[1] - 2) if config.dim == 3 else (0, 0)
     inv_cell = 1.0 / grid.cell
     period = grid.period_x
 
@@ -154,18 +182,19 @@ def make_column_integral(config: SolverConfig, grid: Grid):
             iz0 = max(int(np.floor((zlo[k] - z0) * inv_cell)) + 1, 1)
             iz1 = min(int(np.floor((zhi[k] - z0) * inv_cell)) + 1, ncz - 2)
             acc = 0.0
-            for ox in range(-1, 2):
-                jx, sh = wrap_column(ix + ox, ncx, period)
-                for iz in range(iz0, iz1 + 1):
-                    c = jx + ncx * iz
-                    for j in range(start[c], start[c + 1]):
-                        zj = pos[1, j]
-                        if zj < zlo[k] or zj > zhi[k]:
-                            continue
-                        d = abs(px - (pos[0, j] + sh))
-                        if d >= support:
-                            continue
-                        acc += mass[j] * weight[j] * marginal_at(table, d * inv_ds)
+            for iy in range(iy_lo, iy_hi + 1):
+                for ox in range(-1, 2):
+                    jx, sh = wrap_column(ix + ox, ncx, period)
+                    for iz in range(iz0, iz1 + 1):
+                        c = jx + ncx * (iz + ncz * iy)
+                        for j in range(start[c], start[c + 1]):
+                            zj = pos[zr, j]
+                            if zj < zlo[k] or zj > zhi[k]:
+                                continue
+                            d = abs(px - (pos[0, j] + sh))
+                            if d >= support:
+                                continue
+                            acc += mass[j] * weight[j] * marginal_at(table, d * inv_ds)
             out[k] = acc
         return out
 
@@ -231,6 +260,8 @@ class ProbeSampler:
         and pressure [Pa] of every sensor."""
         values: dict[str, float] = {}
         inv_rho0 = 1.0 / self.config.rho0
+        if self.config.dim == 3:
+            inv_rho0 /= self.config.width  # width-averaged depth, flow rate per unit width
         if self.lines:
             depth = self.column(self.line_x, self.line_zlo, self.line_zhi, state["pos"],
                                 state["mass"], state["fluid"], state["start"])

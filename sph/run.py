@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
-from geometry.particles import ParticleKind, points_in_polygon, sample_particles
+from geometry.particles import (ParticleKind, domain_lattice, extrude, points_in_polygon,
+                                sample_particles, side_walls)
 from geometry.series import SeriesWriter, atomic_write, probe_to_dict
 from sph.checkpoint import DEFAULT_INTERVAL_S, Checkpointer, fingerprint, lattice_hash
 from sph.config import SolverConfig
@@ -158,7 +159,11 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     zmin, zmax = zmin - margin, zmax + margin
     if config.periodic_x == 0.0:  # a periodic grid spans exactly one period in x
         xmin, xmax = xmin - margin, xmax + margin
-    grid = make_grid(2, (xmin, zmin), (xmax, zmax), config.support, config.periodic_x)
+    if config.dim == 3:  # rows (x, y, z): the slice 0 <= y <= width and its side walls
+        grid = make_grid(3, (xmin, -margin, zmin), (xmax, config.width + margin, zmax),
+                         config.support, config.periodic_x)
+    else:
+        grid = make_grid(2, (xmin, zmin), (xmax, zmax), config.support, config.periodic_x)
     pos, kind, body = particles.pos, particles.kind, particles.body
     rho = hydrostatic_initial_density(config, pos, kind)
     if config.open_boundaries and not (options.inlets or options.outlets):
@@ -181,6 +186,8 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
         rho = np.concatenate([rho, brho])
         kind = np.concatenate([kind, bkind])
         body = np.concatenate([body, np.full(brho.size, -1, np.int16)])
+    if config.dim == 3:
+        pos, vel, rho, kind, body = _extrude(geometry, config, particles.origin, pos, vel, rho, kind, body)
     capacity = pos.shape[1] + (max(pos.shape[1] // 4, 1024) if open_specs is not None else 0)
     state = allocate_state(config, grid, pos, kind, body, rho, capacity=capacity, vel=vel)
     if open_specs is not None:
@@ -207,6 +214,7 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
         wall_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.WALL)],
         open_lines=[b.points for b in geometry.boundaries_of(
             BoundaryKind.ATMOSPHERE, BoundaryKind.INLET, BoundaryKind.OUTLET)],
+        width=config.width,
     )
     frames = FrameWriter(out / "vtk")
     meta = {"solver": "sph", "scene": geometry.scene, "dp": config.dp,
@@ -304,6 +312,31 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
         where=where, monitors=monitors, series_path=series_path, stages=plan.stages,
         checkpoint=ckpt.summary(),
     )
+
+
+def _extrude(geometry: SceneGeometry, config: SolverConfig, origin, pos, vel, rho, kind, body):
+    """The 2D section's particles (fluid, walls, buffers) repeated on every lattice row
+    across the slice 0 <= y <= width, plus WALL_LAYERS side-wall layers on both sides
+    under the section's particles and every lattice point of the domain (where the
+    water may go). A side-wall particle takes the initial density of the section's
+    particle it stands beside (hydrostatic for fluid, as the other walls), rho0 elsewhere
+    (sph.initial: the nearest fluid is the one across, at the same height)."""
+    dp = config.dp
+    pos3, src = extrude(pos, config.width, dp)
+    vel3 = np.zeros((3, src.size))
+    vel3[0], vel3[2] = vel[0, src], vel[1, src]
+    air = _new_points(domain_lattice(geometry, origin, dp), pos, dp)
+    foot = np.concatenate([pos, air], axis=1)
+    foot_rho = np.concatenate([rho, np.full(air.shape[1], config.rho0)])
+    sides = side_walls(foot, config.width, dp, WALL_LAYERS)
+    reps = sides.shape[1] // foot.shape[1]
+    side_rho = np.tile(foot_rho, reps)
+    n_side = sides.shape[1]
+    return (np.concatenate([pos3, sides], axis=1),
+            np.concatenate([vel3, np.zeros((3, n_side))], axis=1),
+            np.concatenate([rho[src], side_rho]),
+            np.concatenate([kind[src], np.full(n_side, ParticleKind.FIXED_WALL, np.int8)]),
+            np.concatenate([body[src], np.full(n_side, -1, np.int16)]))
 
 
 def _initial_velocity(geometry: SceneGeometry, options: RunOptions, pos, kind) -> np.ndarray:

@@ -6,6 +6,9 @@ The speed of sound is c0 = c0_coefficient * U with the scene's reference velocit
 2 sqrt(g H) for a dam break, Ritter's front speed), unless ``c0`` is given. The default
 coefficient 10 keeps the Mach number near 0.1, so density varies by about 1 %
 (Monaghan 1994; thesis eq. 3.31).
+
+``width3d`` > 0 runs the scene in 3D: its x-z section extruded over that width (a whole
+number of dp) between two side walls of the scene's wall layers (sph.run).
 """
 from __future__ import annotations
 
@@ -39,6 +42,8 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("cfl", float, 0.2, doc="Courant coefficient Ct (thesis 3.42)", lo=0.0, hi=1.0, lo_open=True),
     Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
     Param("float32", bool, False, doc="single-precision particle arrays"),
+    Param("width3d", float, 0.0, "m", "3D: the scene's section extruded over this width between "
+          "two side walls (rounded to a whole number of dp, at least 2); 0: 2D", lo=0.0, hi=100.0),
     # run-time stop limits (sph.run.RunOptions), not part of the compiled step
     Param("stop_density_deviation", float, 0.1, doc="stop as unstable when max |rho/rho0 - 1| "
           "of the fluid exceeds this at an output", lo=0.0, hi=1.0, lo_open=True),
@@ -54,7 +59,15 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
         "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "float32")}
+    dim, width = 2, 0.0
+    if options.get("width3d", 0.0) > 0.0:
+        ny = int(round(options["width3d"] / dp))
+        if ny < 2:
+            raise SceneError(f"width3d={options['width3d']!r} is not allowed: at least 2 particle "
+                             f"spacings (2 dp = {2 * dp:.4g} m), or 0 for 2D")
+        dim, width = 3, ny * dp
     try:
-        return SolverConfig(dim=2, dp=dp, c0=c0, gravity=gravity, periodic_x=periodic_x, **kwargs)
+        return SolverConfig(dim=dim, dp=dp, c0=c0, gravity=gravity, periodic_x=periodic_x,
+                            width=width, **kwargs)
     except ConfigError as err:
         raise SceneError(str(err)) from None
