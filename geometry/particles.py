@@ -308,3 +308,27 @@ def domain_lattice(geometry: SceneGeometry, origin: tuple[float, float], dp: flo
     x, z = lattice_points(origin, dp, lo, hi)
     keep = points_in_polygon(domain, x, z)
     return np.vstack([x[keep], z[keep]])
+
+
+def near(points: np.ndarray, seeds: np.ndarray, origin: tuple[float, float], dp: float,
+         reach: float) -> np.ndarray:
+    """Mask of `points` (2, K) within `reach` (to within one dp) of any of `seeds` (2, S):
+    both are binned on the lattice cells and the seeds' cells dilated by a disc of
+    radius reach."""
+    if points.shape[1] == 0 or seeds.shape[1] == 0:
+        return np.zeros(points.shape[1], bool)
+    o = np.asarray(origin, float)[:, None]
+    pi = np.floor((points - o) / dp).astype(np.int64)
+    si = np.floor((seeds - o) / dp).astype(np.int64)
+    r = int(math.ceil(reach / dp))
+    lo = np.minimum(pi.min(axis=1), si.min(axis=1)) - r
+    hi = np.maximum(pi.max(axis=1), si.max(axis=1)) + r
+    occ = np.zeros(tuple(hi - lo + 1), bool)
+    occ[si[0] - lo[0], si[1] - lo[1]] = True
+    grown = occ.copy()
+    for a in range(-r, r + 1):
+        for b in range(-r, r + 1):
+            if a * a + b * b <= r * r and (a or b):
+                grown[max(a, 0):occ.shape[0] + min(a, 0), max(b, 0):occ.shape[1] + min(b, 0)] |= \
+                    occ[max(-a, 0):occ.shape[0] + min(-a, 0), max(-b, 0):occ.shape[1] + min(-b, 0)]
+    return grown[pi[0] - lo[0], pi[1] - lo[1]]

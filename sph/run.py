@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
-from geometry.particles import (ParticleKind, domain_lattice, extrude, points_in_polygon,
+from geometry.particles import (ParticleKind, domain_lattice, extrude, near, points_in_polygon,
                                 sample_particles, side_walls)
 from geometry.series import SeriesWriter, atomic_write, probe_to_dict
 from sph.checkpoint import DEFAULT_INTERVAL_S, Checkpointer, fingerprint, lattice_hash
@@ -70,6 +70,9 @@ class RunOptions:
     checkpoint_interval: float = DEFAULT_INTERVAL_S
     resume: bool = False  # continue from out_dir/checkpoint.npz
     max_energy_growth: float = 0.1  # stop when KE + PE grew by this times M0 g H (sph.energy)
+    # 3D: side walls stand under the domain's lattice points within this distance of the
+    # section's water and walls (0: under the whole domain), see `_extrude`
+    side_wall_reach: float = 0.0
 
 
 @dataclass
@@ -187,7 +190,8 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
         kind = np.concatenate([kind, bkind])
         body = np.concatenate([body, np.full(brho.size, -1, np.int16)])
     if config.dim == 3:
-        pos, vel, rho, kind, body = _extrude(geometry, config, particles.origin, pos, vel, rho, kind, body)
+        pos, vel, rho, kind, body = _extrude(geometry, config, particles.origin, pos, vel, rho, kind, body,
+                                             options.side_wall_reach)
     capacity = pos.shape[1] + (max(pos.shape[1] // 4, 1024) if open_specs is not None else 0)
     state = allocate_state(config, grid, pos, kind, body, rho, capacity=capacity, vel=vel)
     if open_specs is not None:
@@ -314,11 +318,14 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     )
 
 
-def _extrude(geometry: SceneGeometry, config: SolverConfig, origin, pos, vel, rho, kind, body):
+def _extrude(geometry: SceneGeometry, config: SolverConfig, origin, pos, vel, rho, kind, body,
+             reach: float = 0.0):
     """The 2D section's particles (fluid, walls, buffers) repeated on every lattice row
     across the slice 0 <= y <= width, plus WALL_LAYERS side-wall layers on both sides
     under the section's particles and every lattice point of the domain (where the
-    water may go). A side-wall particle takes the initial density of the section's
+    water may go) -- or, with `reach` > 0, only those within reach of the section's
+    initial water, buffers and walls (the air far above the flow needs no side wall; the
+    side walls are most of a narrow slice's particles). A side-wall particle takes the initial density of the section's
     particle it stands beside (hydrostatic for fluid, as the other walls), rho0 elsewhere
     (sph.initial: the nearest fluid is the one across, at the same height)."""
     dp = config.dp
@@ -326,6 +333,8 @@ def _extrude(geometry: SceneGeometry, config: SolverConfig, origin, pos, vel, rh
     vel3 = np.zeros((3, src.size))
     vel3[0], vel3[2] = vel[0, src], vel[1, src]
     air = _new_points(domain_lattice(geometry, origin, dp), pos, dp)
+    if reach > 0.0:
+        air = air[:, near(air, pos, origin, dp, reach)]
     foot = np.concatenate([pos, air], axis=1)
     foot_rho = np.concatenate([rho, np.full(air.shape[1], config.rho0)])
     sides = side_walls(foot, config.width, dp, WALL_LAYERS)

@@ -10,6 +10,7 @@ Tolerance 1e-9 relative to the largest term (fastmath reorders sums; both are fl
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -178,3 +179,90 @@ def test_3d_sps_and_xsph_equal_brute_force():
     f = fluid == 1.0
     _close(got["grad_v"][:, f], ref["grad_v"][:, f])
     _close(got["xsph"][:, f], ref["xsph"][:, f])
+
+
+def test_3d_row_walk_finds_exactly_the_brute_force_pairs():
+    """The 9-row walk of a 3D grid (make_row_walk), bounded and periodic in x."""
+    from sph.neighbours import brute_force_pairs, make_row_walk
+
+    for period in (0.0, 0.12):
+        upper = (LOWER[0] + period,) + UPPER[1:] if period else UPPER
+        support = 0.025
+        grid = make_grid(3, LOWER, upper, support, period_x=period)
+        assign_cells, counting_sort, _ = make_neighbour_functions(grid)
+        n_rows, neighbour_row = make_row_walk(grid)
+        pos, *_ = _cloud(11, 500, 0)
+        n = pos.shape[1]
+        cell = np.zeros(n, np.int64)
+        order = np.zeros(n, np.int64)
+        start = np.zeros(grid.ncells + 2, np.int64)
+        assign_cells(n, pos, cell)
+        counting_sort(n, cell, start, order)
+        ps = np.ascontiguousarray(pos[:, order])
+        assign_cells(n, ps, cell)
+        found = set()
+        for i in range(n):
+            c = int(cell[i])
+            for row in range(n_rows):
+                lo, hi, sh = neighbour_row(start, c, c % grid.shape[0], row)
+                j = np.arange(lo, hi)
+                d = ps[:, i : i + 1] - ps[:, j]
+                d[0] -= sh
+                hit = j[(np.sum(d * d, axis=0) < support**2) & (j != i)]
+                found |= {(min(int(order[i]), int(order[k])), max(int(order[i]), int(order[k]))) for k in hit}
+        ref = brute_force_pairs(pos, support, period_x=period)
+        assert len(ref) > 3 * n
+        assert found == ref
+
+
+def test_planar_kernel_marginal_integrates_to_half():
+    """3D depth lines use W1(s) = int int W dy dz; int_0^2h W1 ds = 1/2 (W integrates to 1)."""
+    from sph.probes import kernel_marginal_table
+
+    config = SolverConfig(dim=3, dp=DP, c0=20.0, width=0.05)
+    table = kernel_marginal_table(config)
+    s = np.linspace(0.0, config.support, table.size)
+    integral = np.sum(0.5 * (table[1:] + table[:-1]) * np.diff(s))
+    assert abs(integral - 0.5) < 1e-6
+    assert table[-1] == pytest.approx(0.0, abs=1e-9 * table[0])
+
+
+def test_extrude_and_side_walls_cover_the_slice():
+    from geometry.particles import extrude, side_walls, slice_rows
+
+    sec = np.array([[0.005, 0.015, 0.025], [0.005, 0.005, 0.015]])
+    pos, src = extrude(sec, 0.04, 0.01)
+    assert pos.shape == (3, 12) and np.array_equal(src, np.tile([0, 1, 2], 4))
+    assert np.allclose(np.unique(pos[1]), [0.005, 0.015, 0.025, 0.035])
+    assert np.array_equal(pos[[0, 2]][:, src == 1][:, 0], sec[:, 1])
+    walls = side_walls(sec, 0.04, 0.01, 3)
+    assert walls.shape == (3, 18)
+    assert np.allclose(np.unique(walls[1]), [-0.025, -0.015, -0.005, 0.045, 0.055, 0.065])
+    with pytest.raises(ValueError, match="width=0.035"):
+        slice_rows(0.035, 0.01)
+
+
+@pytest.mark.slow
+def test_3d_tank_at_rest_holds_hydrostatic_pressure(tmp_path):
+    """A 3D tank at rest (0.3 m long, 0.2 m of water, the ci dp 0.008 m, a slice 4 dp wide
+    between 3-layer side walls, 0.5 s): the centreline sensors (0.1-0.7 d above the bed,
+    all deeper than 3 dp) within 2 % of rho g (d - z), as the 2D tank (issue 2); the
+    width-averaged depth within dp of d; nothing escapes or crosses a wall. Measured
+    2026-12-15: +1.25 %, depth 0.2010 m, 15954 particles, 3200 steps, 200 s wall on
+    shared cores."""
+    from benchmarks.run import run, solver_params
+    from benchmarks.scenes import get_scene, resolve
+
+    sets = {"tank_length": "0.3", "tank_height": "0.3", "water_depth": "0.2", "width3d": "0.032"}
+    spec = resolve(get_scene("hydrostatic"), solver="sph", solver_params=solver_params("sph"),
+                   preset="tank", sets=sets, resolution="ci", dp=None, end_time=0.5)
+    rec = run(spec, tmp_path, progress=False)
+    assert rec["stable"], rec["cause"]
+    cfg = json.loads((tmp_path / "config.json").read_text())["solver"]
+    assert cfg["dim"] == 3 and cfg["width"] == pytest.approx(4 * rec["dp"])
+    m = rec["metrics"]["pressure_error"]
+    assert abs(m["error"]) <= 0.02, m
+    assert rec["metrics"]["surface_depth"]["passed"], rec["metrics"]["surface_depth"]
+    # the Tait law compresses the bed water by g d / c0^2; 10 % above that allowed
+    assert rec["monitors"]["max_density_deviation"] < 1.10 * 9.81 * 0.2 / rec["c0"] ** 2
+    assert rec["monitors"]["max_escaped"] == 0 and rec["monitors"]["max_through_wall"] == 0

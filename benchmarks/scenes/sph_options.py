@@ -44,6 +44,8 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("float32", bool, False, doc="single-precision particle arrays"),
     Param("width3d", float, 0.0, "m", "3D: the scene's section extruded over this width between "
           "two side walls (rounded to a whole number of dp, at least 2); 0: 2D", lo=0.0, hi=100.0),
+    Param("side_wall_reach", float, 0.0, "m", "3D: side walls only within this distance of the "
+          "section's initial water and walls; 0: under the whole domain", lo=0.0, hi=100.0),
     # run-time stop limits (sph.run.RunOptions), not part of the compiled step
     Param("stop_density_deviation", float, 0.1, doc="stop as unstable when max |rho/rho0 - 1| "
           "of the fluid exceeds this at an output", lo=0.0, hi=1.0, lo_open=True),
