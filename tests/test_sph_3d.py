@@ -266,3 +266,48 @@ def test_3d_tank_at_rest_holds_hydrostatic_pressure(tmp_path):
     # the Tait law compresses the bed water by g d / c0^2; 10 % above that allowed
     assert rec["monitors"]["max_density_deviation"] < 1.10 * 9.81 * 0.2 / rec["c0"] ** 2
     assert rec["monitors"]["max_escaped"] == 0 and rec["monitors"]["max_through_wall"] == 0
+
+
+SPILLWAY_3D = {"width3d": "0.0405", "side_wall_reach": "0.08", "end_time": "2.5", "window": "1.0"}
+SPILLWAY_3D_DP = 0.0135  # 2 dp across the lossless toe depth d1 = 0.0271 m
+
+
+@pytest.mark.slow
+def test_3d_spillway_runs_to_the_end_and_reports_the_metrics(tmp_path):
+    """The Vattenfall chute in 3D at a coarse resolution (issue 4): dp 0.0135 m (2 dp
+    across d1 -- the 4 dp the issue asks for is ~8x the particles and out of reach on 2
+    shared cores), a slice 3 dp wide, 2.5 s, statistics over the last 1 s. It must run to
+    the end and report the scene's metrics; the crest flow within 10 % of the WES rating
+    at the measured head and the head within its 3 %. MEASURED_3D holds what this run gave."""
+    from benchmarks.run import run, solver_params
+    from benchmarks.scenes import get_scene, resolve
+
+    spec = resolve(get_scene("spillway-chute"), solver="sph", solver_params=solver_params("sph"),
+                   preset="vattenfall", sets=SPILLWAY_3D, resolution="ci", dp=SPILLWAY_3D_DP,
+                   end_time=None)
+    rec = run(spec, tmp_path, progress=False)
+    assert rec["stable"], rec["cause"]
+    cfg = json.loads((tmp_path / "config.json").read_text())["solver"]
+    assert cfg["dim"] == 3 and cfg["width"] == pytest.approx(3 * SPILLWAY_3D_DP)
+    metrics = rec["metrics"]
+    assert set(metrics) >= {"head", "Q_crest", "Q_toe", "Q_down", "d_toe", "fr1", "d2", "jump_toe"}
+    for name in ("head", "Q_crest", "Q_toe", "Q_down", "d_toe", "fr1", "d2"):
+        assert math.isfinite(metrics[name]["value"]), (name, metrics[name])
+    assert abs(metrics["head"]["error"]) <= 0.03, metrics["head"]
+    assert abs(metrics["Q_crest"]["error"]) <= 0.10, metrics["Q_crest"]
+
+
+def test_3d_input_errors_name_the_field():
+    from benchmarks.scenes.params import SceneError
+    from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
+    from sph.config import ConfigError
+
+    with pytest.raises(ConfigError, match=r"width=0\.0 is not allowed: a finite number > 0 in 3D"):
+        SolverConfig(dim=3, dp=DP, c0=20.0)
+    with pytest.raises(ConfigError, match=r"width=0\.1 is not allowed: 0 in 2D"):
+        SolverConfig(dim=2, dp=DP, c0=20.0, width=0.1)
+    options = {p.name: p.default for p in SPH_PARAMS}
+    with pytest.raises(SceneError, match=r"width3d=0\.012 is not allowed: at least 2 particle spacings"):
+        sph_config({**options, "width3d": 0.012}, dp=DP, reference_velocity=1.0)
+    config = sph_config({**options, "width3d": 0.047}, dp=DP, reference_velocity=1.0)
+    assert config.dim == 3 and config.width == pytest.approx(5 * DP)  # rounded to whole dp
