@@ -7,6 +7,7 @@
     resolution = "ci"        # ci | coarse | medium | fine
     set = { alpha = 0.02 }   # optional --set values
     end_time = 0.5           # optional
+    dp = 0.0135              # optional: the spacing [m] instead of the resolution's
     tag = "alpha0.02"        # optional; needed when two runs share scene/preset/solver/resolution
 
 and the runs the matrix is meant to hold but that cannot run yet (a scene not built, a
@@ -38,7 +39,7 @@ from geometry.series import atomic_write
 
 MATRIX_DIR = Path(__file__).parent / "matrices"
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
-_RUN_KEYS = {"scene", "preset", "solver", "resolution", "set", "end_time", "tag"}
+_RUN_KEYS = {"scene", "preset", "solver", "resolution", "set", "end_time", "tag", "dp"}
 _PLANNED_KEYS = {"scene", "preset", "solver", "solvers", "note"}
 
 
@@ -51,6 +52,7 @@ class MatrixRun:
     resolution: str
     sets: dict
     end_time: float | None
+    dp: float | None = None  # overrides the resolution's spacing [m]
 
     def cli_args(self) -> list[str]:
         """``spillbench`` arguments of this run, less ``--out``."""
@@ -60,6 +62,8 @@ class MatrixRun:
             args += ["--set", f"{key}={value}"]
         if self.end_time is not None:
             args += ["--end-time", repr(float(self.end_time))]
+        if self.dp is not None:
+            args += ["--dp", repr(float(self.dp))]
         return args
 
 
@@ -138,8 +142,12 @@ def _runs(fname: str, runs: list) -> list[MatrixRun]:
         end_time = r.get("end_time")
         if end_time is not None and (isinstance(end_time, bool) or not isinstance(end_time, (int, float))):
             fail(f"{fname}: run[{i}].end_time", end_time, "a number [s]")
+        dp = r.get("dp")
+        if dp is not None and (isinstance(dp, bool) or not isinstance(dp, (int, float)) or not dp > 0):
+            fail(f"{fname}: run[{i}].dp", dp, "a number > 0 [m] (the particle / cell spacing)")
         out.append(MatrixRun(rid, scene.name, preset, r["solver"], r["resolution"], sets,
-                             None if end_time is None else float(end_time)))
+                             None if end_time is None else float(end_time),
+                             None if dp is None else float(dp)))
     return out
 
 
@@ -169,7 +177,7 @@ def spec_of(run: MatrixRun):
 
     scene = get_scene(run.scene)
     return resolve(scene, solver=run.solver, solver_params=solver_params(run.solver),
-                   preset=run.preset, sets=run.sets, resolution=run.resolution, dp=None,
+                   preset=run.preset, sets=run.sets, resolution=run.resolution, dp=run.dp,
                    end_time=run.end_time)
 
 

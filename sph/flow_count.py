@@ -9,7 +9,8 @@ predictor, end-of-step x1):
 
     V_s += sum_j s_j m_j / rho0,   s_j = +1 if x0 < x_s <= x1, -1 if x1 < x_s <= x0,
 
-z taken at the end of the step. The probe series carries the cumulative V_s [m^2]
+z taken at the end of the step (in 3D, over a slice of width W, V_s is per unit width:
+m_j / (rho0 W)). The probe series carries the cumulative V_s [m^2]
 (`<section>:volume` columns), and the metric is the mean flow over a window,
 (V_s(t1) - V_s(t0)) / (t1 - t0): exact bookkeeping of the particles, quantised by one
 particle volume dp^2 per crossing, beside the kernel-interpolated flux of sph.probes.
@@ -42,7 +43,8 @@ def section_array(sections) -> np.ndarray:
 @lru_cache(maxsize=None)
 def make_flow_count(config: SolverConfig):
     """njit count(n, pos0, pos, kind, mass, sections, volume): adds this step's crossings."""
-    inv_rho0 = 1.0 / config.rho0
+    # per unit width: in 3D a particle's volume m / rho0 is spread over the slice width
+    inv_rho0 = 1.0 / (config.rho0 * (config.width if config.dim == 3 else 1.0))
     zrow = config.dim - 1
 
     @numba.njit

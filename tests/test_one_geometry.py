@@ -78,6 +78,7 @@ class SceneSpec:
     build: Callable[[Path], SceneGeometry]
     dp: float
     cells_per_dp: float = 1.0  # OpenFOAM cell size = dp / cells_per_dp
+    style: str | None = None  # the mesh style (None: what a run uses)
 
 
 JANOSI = dict(tank_length=2.0, tank_height=0.3, column_width=0.38, column_height=0.15,
@@ -94,7 +95,9 @@ SCENES = {
                              0.036 / 5),
     "jump_tank": SceneSpec(lambda out: build_hydraulic_jump(layout="tank", out_dir=out),
                            0.036 / 5),
-    "spillway": SceneSpec(lambda out: build_spillway_chute(out_dir=out), 0.005, 0.5),
+    # the conforming (unstructured) mesh of the curved bed: a run uses the staircase, whose
+    # cells do not follow the bed or the water regions (tests/test_foam_spillway.py checks it)
+    "spillway": SceneSpec(lambda out: build_spillway_chute(out_dir=out), 0.005, 0.5, "unstructured"),
 }
 
 
@@ -148,7 +151,7 @@ def make_both(name: str, root: Path) -> Both:
     assert geo.msh_path is not None and geo.msh_path.is_file()
     particles = sample_particles(geo, spec.dp)
     case = root / "case"
-    mesh = build_mesh(geo, case, cell_size=spec.dp / spec.cells_per_dp)
+    mesh = build_mesh(geo, case, cell_size=spec.dp / spec.cells_per_dp, style=spec.style)
     settings = CaseSettings(end_time=1.0, output_interval=1.0)  # writePrecision 10
     write_case(case, [control_dict(geo, mesh, settings), set_fields_dict(mesh),
                       alpha_field(mesh), fv_schemes(), fv_solution(settings)])
