@@ -303,10 +303,9 @@ def test_spillway_staircase_runs_and_holds_the_head(ci_run):
 @pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the staircase crest passes 6.2 % less than the WES rating at the measured head "
-    "(measured 2026-12-15, ci: Q_crest 0.06269 vs 0.06685 m2/s; SPH ci: -9.0 %): a flat "
-    "crest tread 5 cells wide at the crest's elevation and a stepped upstream quadrant "
-    "rate as a slightly broad-crested weir"))
+    "the staircase ci run passes 6.2 % less than the WES rating at the measured head "
+    "(measured 2026-12-15: Q_crest 0.06269 vs 0.06685 m2/s), as much as SPH with conforming "
+    "walls (0.0627 m2/s, -9.0 %); a 6 mm staircase moved the error by 0.3 points"))
 def test_spillway_crest_flow_against_the_wes_rating(ci_run):
     _, summary = ci_run
     q = summary["metrics"]["Q_crest"]
