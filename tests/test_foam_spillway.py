@@ -31,6 +31,8 @@ from geometry.gmsh_model import polygon_area
 from geometry.model import BoundaryKind, RegionKind
 from geometry.spillway import build_spillway_chute, upstream_quadrant, wes_profile
 
+from ci_runs import ci_run
+
 G = 9.81
 RHO_W, RHO_A = 1000.0, 1.0
 
@@ -271,26 +273,19 @@ def test_held_level_inlet_is_the_hydrostatic_reservoir():
 
 
 @pytest.fixture(scope="module")
-def ci_run(openfoam, tmp_path_factory):
-    """The ci spillway run in OpenFOAM on the default (staircase) mesh: (rc, summary)."""
-    import json
-
-    from benchmarks.cli import main
-
-    out = tmp_path_factory.mktemp("spill") / "run"
-    rc = main(["run", "spillway-chute", "--solver", "openfoam", "--resolution", "ci",
-               "--set", "end_time=4.0", "--set", "window=1.5", "--out", str(out)])
-    return rc, json.loads((out / "summary.json").read_text())
+def ci_spillway(openfoam):
+    """The ci matrix's OpenFOAM spillway run (`tests.ci_runs`; staircase mesh): the summary."""
+    return ci_run("spillway-chute-vattenfall-openfoam-ci")[1]
 
 
 @pytest.mark.openfoam
 @pytest.mark.slow
-def test_spillway_staircase_runs_and_holds_the_head(ci_run):
+def test_spillway_staircase_runs_and_holds_the_head(ci_spillway):
     """Stable on the staircase mesh (the bed-following mesh blew up after 2 steps), and
     the head over the crest at the gauge 3.5 Hd upstream within 3 % of the design head
     (the held level inlet; measured 2026-12-15: +0.4 %)."""
-    rc, summary = ci_run
-    assert rc == 0 and summary["stable"], summary["cause"]
+    summary = ci_spillway
+    assert summary["stable"], summary["cause"]
     assert summary["mesh"]["n_cells"] > 10_000
     head = summary["metrics"]["head"]
     assert abs(head["error"]) <= 0.03, head
@@ -303,11 +298,10 @@ def test_spillway_staircase_runs_and_holds_the_head(ci_run):
 @pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the staircase crest passes 6.2 % less than the WES rating at the measured head "
-    "(measured 2026-12-15, ci: Q_crest 0.06269 vs 0.06685 m2/s; SPH ci: -9.0 %): a flat "
-    "crest tread 5 cells wide at the crest's elevation and a stepped upstream quadrant "
-    "rate as a slightly broad-crested weir"))
-def test_spillway_crest_flow_against_the_wes_rating(ci_run):
-    _, summary = ci_run
+    "the staircase ci run passes 6.2 % less than the WES rating at the measured head "
+    "(measured 2026-12-15: Q_crest 0.06269 vs 0.06685 m2/s), as much as SPH with conforming "
+    "walls (0.0627 m2/s, -9.0 %); a 6 mm staircase moved the error by 0.3 points"))
+def test_spillway_crest_flow_against_the_wes_rating(ci_spillway):
+    summary = ci_spillway
     q = summary["metrics"]["Q_crest"]
     assert abs(q["error"]) <= 0.05, q

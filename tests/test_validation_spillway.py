@@ -7,7 +7,8 @@ the outlet; 4 s simulated, statistics over the last 1.5 s. Nothing is calibrated
 
 Measured (2026-12-15): the level over the crest +2.6 % of the held head; the crest flow
 -9.8 % of the WES rating q = 2.18 He^1.5 at the measured energy head (Q_toe -9.7 %, the
-same water); the jump toe +2.5 % of the basin length from the momentum balance. The
+same water), 0.8 % under interFoam's on the same geometry (staircase mesh; issue 4
+asks 3 %); the jump toe +2.5 % of the basin length from the momentum balance. The
 crest deficit shrinks with resolution (coarse, 5 particles across d1, 3 s: -4.7 %), so
 at ci the 5 % bound on the crest flow is a strict xfail with these figures.
 """
@@ -52,6 +53,17 @@ def test_crest_and_toe_carry_the_same_flow(chute):
 def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
     m = chute["metrics"]["Q_crest"]
     assert abs(m["error"]) <= 0.05, f"Q_crest {m['error']:+.2%} of the rating"
+
+
+@pytest.mark.openfoam
+def test_crest_flow_within_3_percent_of_openfoam_on_the_same_geometry(chute, openfoam):
+    """Issue 4: the SPH crest flow against interFoam's (staircase mesh) at the same
+    resolution and settings. Measured 2026-12-15: SPH 0.0622, OpenFOAM 0.0627 m2/s
+    (-0.8 %); both under the WES rating (-9.8 %, -6.2 %)."""
+    foam = ci_run("spillway-chute-vattenfall-openfoam-ci")[1]
+    assert foam["stable"], foam["cause"]
+    q_sph, q_foam = chute["metrics"]["Q_crest"]["value"], foam["metrics"]["Q_crest"]["value"]
+    assert abs(q_sph / q_foam - 1.0) <= 0.03, (q_sph, q_foam)
 
 
 def test_jump_on_the_basin_where_the_momentum_balance_puts_it(chute):
