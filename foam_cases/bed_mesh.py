@@ -65,15 +65,9 @@ class BedLayout:
 
 
 def _boundary_name_at(geometry: SceneGeometry, p: np.ndarray, tol: float) -> str | None:
-    for b in geometry.boundaries:
-        pts = np.asarray(b.points, float)
-        for a, c in zip(pts[:-1], pts[1:]):
-            ab = c - a
-            L2 = float(ab @ ab)
-            s = 0.0 if L2 == 0 else float(np.clip((p - a) @ ab / L2, 0.0, 1.0))
-            if np.linalg.norm(a + s * ab - p) <= tol:
-                return b.name
-    return None
+    """The boundary within `tol` of the point p (the nearest one), or None."""
+    dist, b = geometry.nearest_boundary(p)
+    return b.name if b is not None and dist <= tol else None
 
 
 def _side_breaks(geometry: SceneGeometry, x: float, z0: float, z1: float,

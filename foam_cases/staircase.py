@@ -83,17 +83,8 @@ def grid_lines(lo: float, hi: float, keys, cell_size: float, tol: float) -> np.n
 
 
 def _nearest_boundary(geometry: SceneGeometry, p: np.ndarray) -> tuple[str, BoundaryKind]:
-    best, out = math.inf, None
-    for b in geometry.boundaries:
-        pts = np.asarray(b.points, float)
-        for a, c in zip(pts[:-1], pts[1:]):
-            ab = c - a
-            L2 = float(ab @ ab)
-            s = 0.0 if L2 == 0 else float(np.clip((p - a) @ ab / L2, 0.0, 1.0))
-            dist = float(np.linalg.norm(a + s * ab - p))
-            if dist < best:
-                best, out = dist, (b.name, b.kind)
-    return out
+    _, b = geometry.nearest_boundary(p)
+    return b.name, b.kind
 
 
 def staircase(geometry: SceneGeometry, cell_size: float) -> Staircase:

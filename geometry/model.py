@@ -14,6 +14,7 @@ Conventions (DESIGN.md): SI units, x downstream, z up, 2D scenes in the x-z plan
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -88,6 +89,22 @@ class SceneGeometry:
 
     def boundaries_of(self, *kinds: BoundaryKind) -> tuple[Boundary, ...]:
         return tuple(b for b in self.boundaries if b.kind in kinds)
+
+    def nearest_boundary(self, point) -> tuple[float, "Boundary | None"]:
+        """(distance [m], boundary) of the boundary polyline nearest to `point` (x, z);
+        the first one on a tie; (inf, None) without boundaries."""
+        p = np.asarray(point, float)
+        best, out = math.inf, None
+        for b in self.boundaries:
+            pts = np.asarray(b.points, float)
+            for a, c in zip(pts[:-1], pts[1:]):
+                ab = c - a
+                L2 = float(ab @ ab)
+                s = 0.0 if L2 == 0 else float(np.clip((p - a) @ ab / L2, 0.0, 1.0))
+                dist = float(np.linalg.norm(a + s * ab - p))
+                if dist < best:
+                    best, out = dist, b
+        return best, out
 
     @property
     def water_area(self) -> float:
