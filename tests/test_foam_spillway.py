@@ -32,6 +32,7 @@ from geometry.model import BoundaryKind, RegionKind
 from geometry.spillway import build_spillway_chute, upstream_quadrant, wes_profile
 
 from ci_runs import ci_run
+from gmsh_helpers import group_quads, open_msh
 
 G = 9.81
 RHO_W, RHO_A = 1000.0, 1.0
@@ -99,20 +100,10 @@ def test_bed_mesh_follows_the_profile(spillway, tmp_path):
     assert ext.patches == {"walls": BoundaryKind.WALL, "inlet": BoundaryKind.INLET,
                            "outlet": BoundaryKind.OUTLET, "atmosphere": BoundaryKind.ATMOSPHERE,
                            "front": None, "back": None}
-    gmsh.initialize(["-noenv"])
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.open(str(ext.msh_path))
-        groups = {gmsh.model.getPhysicalName(dim, tag): (dim, tag)
-                  for dim, tag in gmsh.model.getPhysicalGroups()}
+    with open_msh(ext.msh_path) as groups:
         _, xyz = gmsh.model.mesh.getNodesForPhysicalGroup(*groups["walls"])
-        quads = []
-        for e in gmsh.model.getEntitiesForPhysicalGroup(*groups["front"]):
-            _, _, elem_nodes = gmsh.model.mesh.getElements(2, int(e))
-            quads.append(np.asarray(elem_nodes[0], int).reshape(-1, 4))
+        quads = group_quads(groups["front"])
         node_tags, node_xyz, _ = gmsh.model.mesh.getNodes()
-    finally:
-        gmsh.finalize()
     walls = np.asarray(xyz).reshape(-1, 3)
     # the nodes of the dam's face, crest, chute and basin (x at or past the face)
     bed = walls[walls[:, 0] > d["face_top"][0] - 1e-9][:, [0, 2]]
@@ -128,7 +119,6 @@ def test_bed_mesh_follows_the_profile(spillway, tmp_path):
     assert err.max() < 0.1 * dp, err.max()
     # every cell edge of the front face at most about a cell long
     pos = dict(zip(np.asarray(node_tags, int), np.asarray(node_xyz).reshape(-1, 3)))
-    quads = np.vstack(quads)
     corners = np.array([[pos[n] for n in q] for q in quads])
     edges = np.linalg.norm(corners - np.roll(corners, -1, axis=1), axis=2)
     assert len(quads) == ext.n_hex and edges.max() < 1.05 * dp, edges.max()
@@ -148,23 +138,11 @@ def stair_mesh(spillway, tmp_path_factory):
 
     dp = spillway.parameters["derived"]["d1_lossless"] / 3
     ext = write_extruded_msh(spillway, tmp_path_factory.mktemp("stair") / "s.msh", cell_size=dp)
-    gmsh.initialize(["-noenv"])
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.open(str(ext.msh_path))
-        groups = {gmsh.model.getPhysicalName(dim, tag): (dim, tag)
-                  for dim, tag in gmsh.model.getPhysicalGroups()}
+    with open_msh(ext.msh_path) as groups:
         node_tags, node_xyz, _ = gmsh.model.mesh.getNodes()
         pos = dict(zip(np.asarray(node_tags, int), np.asarray(node_xyz).reshape(-1, 3)))
-        faces = {}
-        for name in ("walls", "inlet", "outlet", "atmosphere", "front"):
-            quads = []
-            for e in gmsh.model.getEntitiesForPhysicalGroup(*groups[name]):
-                _, _, elem_nodes = gmsh.model.mesh.getElements(2, int(e))
-                quads.append(np.asarray(elem_nodes[0], int).reshape(-1, 4))
-            faces[name] = np.array([[pos[n] for n in q] for q in np.vstack(quads)])
-    finally:
-        gmsh.finalize()
+        faces = {name: np.array([[pos[n] for n in q] for q in group_quads(groups[name])])
+                 for name in ("walls", "inlet", "outlet", "atmosphere", "front")}
     return dp, ext, faces
 
 
