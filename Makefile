@@ -39,13 +39,17 @@ test-fast: setup
 # report and the exit status (1: a run has no result, 3: a run is unstable) follow.
 MATRIX_JOBS ?= 1
 matrix_jobs = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(MATRIX_JOBS))
+# run_matrix(NAME[, command before the report[, allow-unstable]]): with allow-unstable an
+# unstable run (status 3) is an outcome, not a failure (the stability suite).
 define run_matrix
 	$(PY) -m benchmarks.matrix_make $(1) --out $(RESULTS)/$(1)
 	+$(MAKE) --no-print-directory -k $(matrix_jobs) -f $(RESULTS)/$(1)/.make/runs.mk \
 	  SPILLBENCH=$(abspath $(SPILLBENCH)) PYTHON=$(abspath $(PY)); rc=$$?; \
 	$(PY) -m benchmarks.matrix_make table $(1) --out $(RESULTS)/$(1) >/dev/null || rc=1; \
+	$(2) \
 	$(PY) -m reports $(RESULTS)/$(1) || rc=1; \
-	$(PY) -m benchmarks.matrix_make status $(1) --out $(RESULTS)/$(1) || rc=$$?; exit $$rc
+	$(PY) -m benchmarks.matrix_make status $(1) --out $(RESULTS)/$(1) || rc=$$?; \
+	if [ $$rc -eq 3 ] && [ "$(3)" = allow-unstable ]; then rc=0; fi; exit $$rc
 endef
 
 # The main job: the reduced (ci) matrix, its table results/ci/matrix.md and the report
@@ -61,14 +65,12 @@ bench: setup
 bench-sph-perf: setup
 	$(PY) -m benchmarks.perf --out $(RESULTS)/perf
 
-# The stability suite (benchmarks/matrices/stability.toml): stiff and extreme settings.
-# An unstable run is an expected outcome here (exit 3 of the matrix); its table
+# The stability suite (benchmarks/matrices/stability.toml): stiff and extreme settings,
+# through make like the other matrices (only missing or stale runs; MATRIX_JOBS=2 for two
+# at once). An unstable run is an expected outcome here; the table
 # results/stability/stability.md says how every case ended and what it cost.
 stability: setup
-	$(SPILLBENCH) matrix stability --out $(RESULTS)/stability; rc=$$?; \
-	if [ $$rc -ne 0 ] && [ $$rc -ne 3 ]; then exit $$rc; fi
-	$(PY) -m benchmarks.stability $(RESULTS)/stability
-	$(PY) -m reports $(RESULTS)/stability
+	$(call run_matrix,stability,$(PY) -m benchmarks.stability $(RESULTS)/stability || rc=1;,allow-unstable)
 
 # The report of each matrix folder that exists (results/ci, results/full,
 # results/stability), from whatever summaries are there; REPORT_DIRS=path picks others.

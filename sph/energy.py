@@ -6,9 +6,12 @@ beside the health checks of `sph.diagnostics`.
   scene E can only fall (viscosity, impacts and density diffusion dissipate; the
   elastic energy of the weakly compressible fluid, int p^2 / (2 rho c0^2), is
   (U/c0)^2 of it and not counted). With open boundaries the energy that came in and
-  went out, `OpenBoundaryBudget.energy_in / energy_out` (kinetic + potential carried by
-  the particles that crossed, plus the pressure work int p u.n dA dt), is added to the
-  balance. The monitor is the energy growth
+  went out, `OpenBoundaryBudget.energy_in / energy_out`, is added to the balance: each
+  particle that crosses an inlet or outlet carries m (|v|^2 / 2 + g z + p / rho), its
+  kinetic and potential energy plus the flow work of the pressure on the section (the
+  energy flux int rho u.n (|u|^2 / 2 + g z + p / rho) dA of a control volume, e.g. White,
+  Fluid Mechanics, eq. 3.71; counted in `sph.open_boundaries`). The monitor is the
+  energy growth
       G(t) = (E(t) - E(0) - (W_in(t) - W_out(t))) / (M0 g H),
   with M0 the initial fluid mass and H the initial fluid's height (its top minus its
   bottom): positive G is energy the scheme created. A run whose G exceeds the limit
@@ -25,9 +28,10 @@ beside the health checks of `sph.diagnostics`.
   weakly compressible pressure field (acoustic waves, a too-stiff c0, clumping); it is
   about 0 for a tank at rest on its lattice.
 
-`OpenBoundaryBudget` is the hook for inlet/outlet zones: the code that converts inlet
-particles to fluid (or fluid to outlet) adds the mass and energy it moved across; for
-closed scenes it stays zero.
+`OpenBoundaryBudget` holds what the inlet/outlet zones moved across: the compiled open
+pass that converts inlet particles to fluid (or fluid to outlet) adds the mass and energy
+of each to ``ob_budget``; for closed scenes it stays zero. In a steady hydraulic jump the
+growth falls at the rate the jump dissipates, rho g q Delta H (Delta H the head loss).
 """
 from __future__ import annotations
 
@@ -69,12 +73,10 @@ class EnergyMonitor:
     COLUMNS = ("kinetic", "potential", "energy_growth", "mass_error", "bed_pressure_noise")
 
     def __init__(self, *, rho0: float, gravity: float, dp: float, support: float, state, n: int,
-                 wall_lines, limit: float = 0.1, open_boundaries: bool = False,
-                 body_force_x: float = 0.0):
+                 wall_lines, limit: float = 0.1, body_force_x: float = 0.0):
         # no gravity (channel flows) or a body force doing work: M0 g H is no energy scale
         # and the force's work is not booked, so the growth is not monitored (NaN)
         self.tracked = gravity > 0.0 and body_force_x == 0.0
-        self.open = open_boundaries  # energy growth needs the in/outflow work: not tracked yet
         self.rho0 = rho0
         self.g = gravity
         self.dp = dp
@@ -121,8 +123,8 @@ class EnergyMonitor:
         fluid = np.asarray(state["kind"][:n]) == FLUID
         mass = float(np.sum(state["mass"][:n][fluid], dtype=np.float64))
         growth = (ke + pe - self.energy0 - (b.energy_in - b.energy_out)) / self.energy_scale
-        if not self.tracked or (self.open and b.energy_in == 0.0 and b.energy_out == 0.0):
-            growth = float("nan")  # the work of the inflow and outflow is not accounted yet
+        if not self.tracked:
+            growth = float("nan")
         return {"kinetic": ke, "potential": pe, "energy_growth": growth,
                 "mass_error": (mass - (self.mass0 + b.mass_in - b.mass_out)) / self.mass0,
                 "bed_pressure_noise": self.bed_pressure_noise(state, n)}
@@ -130,18 +132,19 @@ class EnergyMonitor:
     def cause(self, values: dict, t: float) -> str:
         """'' while the energy is bounded; else a sentence saying it grew."""
         g = values["energy_growth"]
-        if (np.isfinite(g) and g <= self.limit) or ((self.open or not self.tracked) and np.isnan(g)):
+        if (np.isfinite(g) and g <= self.limit) or (not self.tracked and np.isnan(g)):
             return ""
         return (f"mechanical energy grew by {g:.3g} M0 g H (limit {self.limit:.3g}) by t = {t:.6g} s: "
                 "the scheme is creating energy (time step too large, or no dissipation)")
 
 
 def budget_of(state) -> OpenBoundaryBudget:
-    """The open-boundary budget the compiled step keeps in ``ob_mass`` (mass in, mass out;
-    absent for closed scenes). Energy in/out is not tracked by the step yet."""
-    mass = state["ob_mass"] if "ob_mass" in getattr(state, "arrays", {}) else np.zeros(0)
-    if mass.size >= 2:
-        return OpenBoundaryBudget(mass_in=float(mass[0]), mass_out=float(mass[1]))
+    """The open-boundary budget the compiled step keeps in ``ob_budget`` (mass in, mass
+    out, energy in, energy out: `sph.open_boundaries`; absent for closed scenes)."""
+    b = state["ob_budget"] if "ob_budget" in getattr(state, "arrays", {}) else np.zeros(0)
+    if b.size >= 4:
+        return OpenBoundaryBudget(mass_in=float(b[0]), mass_out=float(b[1]),
+                                  energy_in=float(b[2]), energy_out=float(b[3]))
     return OpenBoundaryBudget()
 
 
@@ -160,7 +163,9 @@ class MonitorLog:
         self.energy = energy
         self.record = record  # record(series, t, row): the checkpoint's copy of each row
         meta = {k: v for k, v in meta.items() if k != "probes"}
-        self.writer = SeriesWriter(path, self.COLUMNS, {**meta, "quantity": "monitors"})
+        # energy_scale: M0 g H [J/m in 2D], the unit of energy_growth
+        self.writer = SeriesWriter(path, self.COLUMNS, {**meta, "quantity": "monitors",
+                                                        "energy_scale": energy.energy_scale})
 
     def replay(self, rows) -> None:
         """Rewrite rows restored from a checkpoint."""

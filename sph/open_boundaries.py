@@ -72,7 +72,13 @@ are full, the pass stops adding and reports it; the caller grows the arrays (amo
 doubling) between calls, so the full state is never copied per step.
 
 Counters (``ob_count``, int64): 0 inlet -> fluid, 1 fluid -> outlet, 2 removed,
-3 buffer particles created; ``ob_mass`` (float64): 0 mass in, 1 mass out.
+3 buffer particles created; ``ob_budget`` (float64): 0 mass in, 1 mass out, 2 energy in,
+3 energy out. A particle that crosses an open boundary (inlet -> fluid, fluid -> outlet)
+carries the energy flux of the section (Bernoulli; e.g. White, Fluid Mechanics, eq. 3.71)
+    e = m ( |v|^2 / 2 + g z + p / rho ),   p = B [ (rho / rho0)^gamma - 1 ],
+kinetic and potential energy plus the flow work p / rho per unit mass that the pressure
+on the section does as the particle's volume m / rho goes through it (`sph.energy` books
+E(t) - E(0) against energy in - energy out).
 """
 from __future__ import annotations
 
@@ -233,7 +239,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         without a level, density) of outlet particles from their fluid neighbours;
         hydrostatic density with a level. Run after the neighbour update.
     open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau, inlets,
-        outlets, ob_count, ob_mass, dt) -> (n, full): conversions, recycling and removal at
+        outlets, ob_count, ob_budget, dt) -> (n, full): conversions, recycling and removal at
         the end of a step; `full` when the arrays had no room for a new buffer particle.
     """
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
@@ -242,6 +248,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     rho0 = config.rho0
     g_b = config.rho0 * config.gravity / config.tait_b
     inv_gamma = 1.0 / config.gamma
+    tait_b, gamma, gravity = config.tait_b, config.gamma, config.gravity
     verlet = config.integrator.value == "verlet"
     sps_on = config.sps
     three = config.dim == 3  # rows (x, y, z): y is carried (the slice's lattice row)
@@ -394,8 +401,17 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 vel[zrow, i] -= vt * tz
 
     @numba.njit
+    def crossing_energy(i, pos, vel, rho, mass):
+        """m (|v|^2 / 2 + g z + p / rho) of particle i (the module docstring)."""
+        v2 = vel[0, i] * vel[0, i] + vel[zr, i] * vel[zr, i]
+        if three:
+            v2 += vel[1, i] * vel[1, i]
+        p = tait_b * ((rho[i] / rho0) ** gamma - 1.0)
+        return mass[i] * (0.5 * v2 + gravity * pos[zr, i] + p / rho[i])
+
+    @numba.njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
-                  inlets, outlets, ob_count, ob_mass, dt):
+                  inlets, outlets, ob_count, ob_budget, dt):
         if sponge_on:
             absorb(n, pos, vel, kind, outlets, dt)
         capacity = pos.shape[1]
@@ -458,7 +474,8 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     kind[i] = FLUID
                     ob_count[0] += 1
                     ob_count[3] += 1
-                    ob_mass[0] += mass[i]
+                    ob_budget[0] += mass[i]
+                    ob_budget[2] += crossing_energy(i, pos, vel, rho, mass)
                     break
             elif k == FLUID or k == OUTLET:
                 for b in range(outlets.shape[0]):
@@ -483,7 +500,8 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                     if k == FLUID:
                         kind[i] = OUTLET
                         ob_count[1] += 1
-                        ob_mass[1] += mass[i]
+                        ob_budget[1] += mass[i]
+                        ob_budget[3] += crossing_energy(i, pos, vel, rho, mass)
                     if held or normal > outlets[b, DEPTH]:
                         pos[0, i] = FAR
                         pos[zr, i] = FAR

@@ -114,7 +114,7 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         a["wall_dv"] = np.zeros((dim, cap), f8)
     if config.open_boundaries:
         a["ob_count"] = np.zeros(4, np.int64)
-        a["ob_mass"] = np.zeros(2, np.float64)
+        a["ob_budget"] = np.zeros(4, np.float64)  # mass in, out; energy in, out
     if config.count_sections:
         a["sections"] = np.zeros((config.count_sections, 3), np.float64)  # set by the run
         a["section_volume"] = np.zeros(config.count_sections, np.float64)
@@ -129,7 +129,7 @@ def is_fluid_like(kind: np.ndarray) -> np.ndarray:
 
 
 # Per-particle arrays: their last axis is the particle index (grown by `grow_state`).
-_FIXED_SIZE = frozenset({"start", "inlets", "outlets", "ob_count", "ob_mass", "sections",
+_FIXED_SIZE = frozenset({"start", "inlets", "outlets", "ob_count", "ob_budget", "sections",
                          "section_volume"})
 
 
@@ -144,7 +144,7 @@ def grow_state(state: ParticleState, n: int, capacity: int) -> None:
 
 
 # Zero-length placeholders passed for arrays a configuration does not have.
-ONE_D = frozenset({"rho0", "rho_m1", "rho_filtered", "ob_mass", "section_volume"})
+ONE_D = frozenset({"rho0", "rho_m1", "rho_filtered", "ob_budget", "section_volume"})
 _EMPTY_1D = np.zeros(0, np.float64)
 _EMPTY_ROWS = np.zeros((4, 0), np.float64)
 _EMPTY = {"inlets": np.zeros((0, 14)), "outlets": np.zeros((0, 14)), "ob_count": np.zeros(0, np.int64),

@@ -243,8 +243,7 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     energy = EnergyMonitor(rho0=config.rho0, gravity=config.gravity, dp=config.dp, support=config.support,
                            state=state, n=n, limit=options.max_energy_growth,
                            body_force_x=config.body_force_x,
-                           wall_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.WALL)],
-                           open_boundaries=open_specs is not None)
+                           wall_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.WALL)])
     ckpt = Checkpointer(out, options.checkpoint_interval, fingerprint(
         config, options.output_interval, scene=geometry.scene, n_particles=int(pos.shape[1]),
         lattice=lattice_hash(pos, kind)))
@@ -310,9 +309,10 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     wall = time.perf_counter() - wall0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     if open_specs is not None:
-        count, mass = state["ob_count"], state["ob_mass"]
+        count, budget = state["ob_count"], state["ob_budget"]
         monitors.update({"inflow_particles": int(count[0]), "outflow_particles": int(count[1]),
-                         "inflow_mass": float(mass[0]), "outflow_mass": float(mass[1])})
+                         "inflow_mass": float(budget[0]), "outflow_mass": float(budget[1]),
+                         "inflow_energy": float(budget[2]), "outflow_energy": float(budget[3])})
     return SphResult(
         n_particles=state.n, n_fluid=n_fluid, n_steps=steps, t_end=t,
         wall_time_s=wall, cpu_time_s=time.process_time() - cpu0, compile_time_s=compile_time,

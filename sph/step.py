@@ -55,7 +55,7 @@ ARRAY_ARGS = (
     "pos", "vel", "rho", "mass", "kind", "body", "fluid", "press", "p_rho2", "cs",
     "inv_rho", "ace", "arho", "visc_bound", "cell", "order", "start", "scratch_rows",
     "scratch_f8", "scratch_i8", "scratch_i16", "pos0", "vel0", "rho0", "vel_m1", "rho_m1",
-    "tau", "grad_v", "xsph", "rho_filtered", "inlets", "outlets", "ob_count", "ob_mass",
+    "tau", "grad_v", "xsph", "rho_filtered", "inlets", "outlets", "ob_count", "ob_budget",
     "wall_dv", "sections", "section_volume",
 )
 
@@ -177,7 +177,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv,
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_budget, wall_dv,
                 sections, section_volume, body_velocity, body_travel, body_moved, body_vel_now):
         steps = 0
         status = OK
@@ -221,7 +221,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                     shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, rho_filtered)
             if open_on:
                 n, full = open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1,
-                                    tau, inlets, outlets, ob_count, ob_mass, dt)
+                                    tau, inlets, outlets, ob_count, ob_budget, dt)
                 if full:
                     status = ARRAYS_FULL
                     break
@@ -231,7 +231,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
-                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_mass, wall_dv,
+                tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_budget, wall_dv,
                 sections, section_volume):
         n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                     scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)

@@ -67,11 +67,11 @@ def _run_pass(state, n, inl, out):
     grid = make_grid(2, (-0.1, -0.1), (1.2, 0.3), CONFIG.support)
     _, open_pass = make_open_boundaries(CONFIG, grid)
     count = np.zeros(4, np.int64)
-    mass = np.zeros(2)
+    budget = np.zeros(4)  # mass in, out; energy in, out
     s = state
     m, full = open_pass(n, s["pos"], s["vel"], s["rho"], s["mass"], s["kind"], s["body"], s["fluid"],
-                        s["vel_m1"], s["rho_m1"], s["tau"], inl, out, count, mass, DT)
-    return m, full, count, mass
+                        s["vel_m1"], s["rho_m1"], s["tau"], inl, out, count, budget, DT)
+    return m, full, count, budget
 
 
 def test_pass_converts_recycles_and_removes():
@@ -81,14 +81,19 @@ def test_pass_converts_recycles_and_removes():
     pts = [(0.001, 0.005), (-0.015, 0.005), (1.001, 0.05), (1.0 + LAYERS * DP + 0.001, 0.05)]
     kinds = [INLET, INLET, 0, OUTLET]
     s = _state(pts, kinds, capacity=8)
-    m, full, count, mass = _run_pass(s, 4, inl, out)
+    s["rho"][2] = 1001.0  # the outflowing particle under pressure
+    m, full, count, budget = _run_pass(s, 4, inl, out)
     assert not full and m == 5
     assert s["kind"][0] == 0 and s["kind"][1] == INLET  # crossed -> fluid; behind stays
     np.testing.assert_allclose(s["pos"][:, 4], [0.001 - LAYERS * DP, 0.005])  # its replacement
     assert s["kind"][4] == INLET and s["vel"][0, 4] == 1.0
     assert s["kind"][2] == OUTLET  # fluid past the outlet becomes an outlet particle
     assert s["pos"][0, 3] == FAR  # removed
-    assert list(count) == [1, 1, 1, 1] and mass.tolist() == [0.1, 0.1]
+    assert list(count) == [1, 1, 1, 1] and budget[:2].tolist() == [0.1, 0.1]
+    # each crossing carries m (v^2 / 2 + g z + p / rho): kinetic, potential, flow work
+    p_out = CONFIG.tait_b * ((1001.0 / 1000.0) ** 7 - 1.0)
+    assert budget[2] == pytest.approx(0.1 * (0.5 + 9.81 * 0.005), rel=1e-12)
+    assert budget[3] == pytest.approx(0.1 * (0.5 + 9.81 * 0.05 + p_out / 1001.0), rel=1e-12)
 
 
 def test_pass_reports_full_arrays_instead_of_writing_past_them():

@@ -64,12 +64,19 @@ def test_energy_growth_mass_balance_and_bed_noise():
     assert 0.03 < _monitor(noisy)(noisy, n)["bed_pressure_noise"] < 0.07  # RMS 0.05 rho g H, less the bin means
 
 
-def test_open_scene_energy_is_not_judged_without_the_inflow_work():
+def test_open_scene_energy_is_booked_against_the_inflow_and_outflow():
+    """G = (E - E0 - (W_in - W_out)) / (M0 g H): energy brought in by the inlet is no
+    growth; the same energy without the inflow booked is."""
     s = _column()
-    mon = _monitor(s, open_boundaries=True)
+    mon = _monitor(s)
+    n = s["pos"].shape[1]
     s["vel"][0] = 5.0
-    v = mon(s, s["pos"].shape[1])
-    assert math.isnan(v["energy_growth"]) and mon.cause(v, 0.0) == ""
+    ke = 0.5 * s["mass"].sum() * 25.0
+    assert mon(s, n, OpenBoundaryBudget(energy_in=ke))["energy_growth"] == pytest.approx(0.0, abs=1e-12)
+    assert mon(s, n, OpenBoundaryBudget(energy_in=2 * ke, energy_out=ke))["energy_growth"] == pytest.approx(0.0, abs=1e-12)
+    grown = mon(s, n, OpenBoundaryBudget(energy_in=0.5 * ke))
+    assert grown["energy_growth"] == pytest.approx(0.5 * ke / mon.energy_scale)
+    assert "energy grew" in mon.cause(grown, 0.0)
 
 
 def test_foam_log_continuity_and_alpha_bounds():
@@ -102,6 +109,13 @@ def test_stability_matrix_has_the_issue_cases():
     assert any(float(s.get("c0_coefficient", 10)) < 10 for s in sets.values())
     assert ("openfoam", "max_co", "0.25") in flat and ("openfoam", "max_co", "2.0") in flat
     assert any(r.solver == "openfoam" and "cell_factor" in r.sets for r in runs)
+    # the jumps: Fr1 = 8 and 10 (SPH; 10 in interFoam too), d1 / 3 and d1 / 10
+    jumps = [r for r in runs if r.scene == "hydraulic-jump"]
+    fr1 = {(r.solver, float(r.sets["fr1"])) for r in jumps if "fr1" in r.sets}
+    assert {("sph", 8.0), ("sph", 10.0), ("openfoam", 10.0)} <= fr1
+    across = {round(s.scene.reference_length(s.params) / s.dp, 6)
+              for s in (spec_of(r) for r in jumps if r.preset == "case-5")}
+    assert {3.0, 10.0} <= across  # particles across the inflow depth
 
 
 def _summary(solver="sph", stable=True, cause=None, **monitors):
