@@ -20,17 +20,26 @@ issue 4 still has to show. Continuity between the sections is held to 2 %.
 """
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
+from benchmarks.matrix import load, spec_of
 from ci_runs import ci_run
+from geometry.series import read_series
 
 CI_TOLERANCE = 0.05
+RUN_ID = "hydraulic-jump-case-5-sph-ci"
 
 
 @pytest.fixture(scope="module")
-def case5():
-    """The ci matrix's run (`tests.ci_runs`)."""
-    return ci_run("hydraulic-jump-case-5-sph-ci")[1]
+def case5_run():
+    """The ci matrix's run (`tests.ci_runs`): (folder, summary)."""
+    return ci_run(RUN_ID)
+
+
+@pytest.fixture(scope="module")
+def case5(case5_run):
+    return case5_run[1]
 
 
 @pytest.mark.slow
@@ -72,3 +81,39 @@ def test_case5_continuity_between_the_flow_sections(case5):
 def test_case5_supercritical_to_subcritical(case5):
     fr1, fr2 = case5["metrics"]["fr1"]["value"], case5["metrics"]["fr2"]["value"]
     assert fr1 > 1.0 > fr2, (fr1, fr2)
+
+
+def _specific_energy(d: float, q: float, g: float = 9.81) -> float:
+    """E = d + q^2 / (2 g d^2) [m], the head of a uniform stream of depth d."""
+    return d + q * q / (2.0 * g * d * d)
+
+
+@pytest.mark.slow
+def test_case5_energy_budget_dissipates_what_a_jump_must(case5_run):
+    """The energy monitor books the energy each particle carries in and out
+    (m (v^2/2 + g z + p/rho), `sph.energy`): E(t) - E(0) - (W_in - W_out) = -dissipated.
+    Over the window the dissipation rate D per unit weight flux, D / (rho g q), must
+    lie between the jump's own head loss (Belanger, (d2 - d1)^3 / (4 d1 d2) with the
+    run's d1 and d2: a jump dissipates at least that) and the whole head drop from the
+    inlet (depth a) to the tailwater, E(a) - E(d2) (all a steady flow can dissipate;
+    10 % slack: the window is not steady, the jump still stores water). No energy is
+    created: the growth stays below the stability suite's bound of 0.01 M0 g H.
+    Measured 2026-12-15 at ci (2.5-5 s): D / (rho g q) = 0.134 m in [0.083, 0.184]."""
+    folder, s = case5_run
+    meta, t, cols = read_series(folder / "monitors.csv")
+    growth = cols["energy_growth"]
+    assert np.all(np.isfinite(growth)), "the open-boundary energy growth is not tracked"
+    assert growth.max() <= 0.01, f"energy created: growth {growth.max():.3g} M0 g H"
+    scene = s["parameters"]["scene_parameters"]
+    t0 = s["t_end"] - scene["window"]
+    keep = t >= t0 - 1e-9
+    slope = np.polyfit(t[keep], growth[keep], 1)[0]
+    q = s["metrics"]["Q_up"]["reference"]
+    loss = -slope * meta["energy_scale"] / (1000.0 * 9.81 * q)
+    d1, d2 = s["metrics"]["d1_at_toe"]["value"], s["metrics"]["d2"]["value"]
+    spec = spec_of(next(r for r in load("ci").runs if r.id == RUN_ID))
+    inlet = spec.scene.reference_length(spec.params)
+    lower = (d2 - d1) ** 3 / (4.0 * d1 * d2)
+    upper = _specific_energy(inlet, q) - _specific_energy(d2, q)
+    print(f"dissipation {loss:.4f} m of head; jump {lower:.4f}, inlet to tailwater {upper:.4f}")
+    assert lower <= loss <= 1.1 * upper, (loss, lower, upper)
