@@ -14,7 +14,10 @@ Layouts
 -------
 ``tank`` (the thesis's approach, paper D): an upstream tank [-t - tank_length, -t] x
 [0, tank_depth] (region ``tank``, WATER; it includes the gap under the gate) behind a
-fixed gate [-t, 0] (t = gate_thickness) whose lip is gate_opening above the bed. The
+fixed gate [-t, 0] (t = gate_thickness) whose lip is gate_opening above the bed: a flat
+lip (``gate_lip="flat"``, a plate with sharp edges) or a semicircular one of diameter t
+(``"round"``: Chachereau & Chanson's gate, a semicircular rounded shape 0.3 m across,
+whose jet leaves without contracting; the arc is a polyline of GATE_ARC_SEGMENTS). The
 gate is a notch of the fluid domain from the top down to the lip (not a SOLID region:
 it does not move, so its particles are fixed walls and OpenFOAM sees a wall patch). The
 gate's upstream face reaches the tank top (tank_height), its downstream face the channel
@@ -62,13 +65,17 @@ Flow: exactly one of v1, fr1 (= v1 / sqrt(g d1)) and q (= d1 v1, per unit width)
 given; none gives Chachereau & Chanson's case 5 (q = 0.0468 / 0.5 m^2/s with the default
 d1 = 0.0444 m). d2 defaults to Bélanger's sequent depth
 ``d2 = d1 (sqrt(1 + 8 Fr1^2) - 1) / 2``. The tank depth defaults to the energy head of
-the inflow, ``H = d1 + v1^2 / (2 g Cv^2)`` (Cv = velocity_coefficient, 1 by default:
-paper F's ``dup = d1 (Fr1^2 / 2 + 1)``). NOTE: a real gate contracts the jet (Cc about
-0.61), so this head drives only about half of q through the real opening -- exactly what
-paper D found (flow rate about 50 % low; the opening had to be enlarged 1.6-1.8 times).
-``parameters["derived"]`` reports ``gate_q_estimate`` = Cc a sqrt(2 g (H - Cc a)) and
-``gate_opening_for_q`` (the lossless opening that passes q under H); pass a larger
-gate_opening or tank_depth to match.
+the gate: the head that drives q through the opening without loss (Bernoulli from the
+tank, approach velocity q / H, to the vena contracta y = Cc a),
+``H + (q / H)^2 / (2 g) = y + q^2 / (2 g Cv^2 y^2)``, with Cc = 1 for the round lip and
+GATE_CONTRACTION = 0.61 for the flat one (Cv = velocity_coefficient, 1 by default). The
+energy head at the toe, d1 + v1^2 / (2 g) (paper F's ``dup = d1 (Fr1^2 / 2 + 1)``), is
+lower by the friction losses between the gate and the toe (case 5: 0.271 m against
+0.378 m for the round lip) and drives about half of q through the real opening of a
+flat-lipped gate -- what paper D found (flow rate about 50 % low; the opening had to be
+enlarged 1.6-1.8 times). ``parameters["derived"]`` reports ``gate_q_estimate`` = Cc a
+sqrt(2 g (H - Cc a)) and ``gate_opening_for_q`` (the lossless opening that passes q
+under H).
 
 `bbox` (the SPH domain): the fluid domain with a margin m = 0.1 * (top height) on the
 sides and the bottom, and a top at 1.5 * (top height). `parameters` holds the builder's
@@ -86,6 +93,8 @@ from geometry.probes import DepthGauge, DepthProfile, FlowSection
 
 G = 9.81  # [m/s^2], as benchmarks.analytic.G
 GATE_CONTRACTION = 0.61  # contraction coefficient of a sharp-edged sluice gate (estimate only)
+GATE_LIPS = {"flat": GATE_CONTRACTION, "round": 1.0}  # lip shape -> contraction coefficient Cc
+GATE_ARC_SEGMENTS = 32  # polyline segments of a round lip's half circle
 FLUME_LENGTH = 3.2  # Chachereau & Chanson's flume [m]: the shortest default channel
 CASE5_D1 = 0.0444  # Chachereau & Chanson case 5: d1 [m], Q = 0.0468 m^3/s over 0.5 m
 CASE5_Q = 0.0468 / 0.5  # [m^2/s]
@@ -132,6 +141,29 @@ def gate_opening_for(q: float, head: float, cc: float = GATE_CONTRACTION) -> flo
     return 0.5 * (lo + hi) / cc
 
 
+def gate_head(q: float, opening: float, cc: float, cv: float = 1.0) -> float:
+    """Tank depth H that passes q through the opening without loss [m]: Bernoulli from
+    the tank (approach velocity q / H) to the vena contracta y = Cc a,
+    ``H + (q / H)^2 / (2 g) = y + q^2 / (2 g Cv^2 y^2)``, solved for the deep root by
+    fixed-point iteration from H = E (E the right-hand side; the approach head is small)."""
+    y = cc * opening
+    e = y + q * q / (2.0 * G * cv * cv * y * y)
+    h = e
+    for _ in range(100):
+        h = e - (q / h) ** 2 / (2.0 * G)
+    return h
+
+
+def _gate_lip(lip: str, a: float, t: float) -> list[tuple[float, float]]:
+    """The lip from the downstream face (x = 0) to the upstream one (x = -t), fluid below:
+    flat: (0, a), (-t, a); round: a half circle of diameter t, lowest at (-t/2, a)."""
+    if lip == "flat":
+        return [(0.0, a), (-t, a)]
+    r = 0.5 * t
+    th = [-math.pi * k / GATE_ARC_SEGMENTS for k in range(GATE_ARC_SEGMENTS + 1)]
+    return [(-r + r * math.cos(v), a + r + r * math.sin(v)) for v in th]
+
+
 def _optional_positive(name: str, value) -> float | None:
     return None if value is None else _positive(name, value)
 
@@ -172,6 +204,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
                          v1: float | None = None, fr1: float | None = None,
                          q: float | None = None, d2: float | None = None,
                          gate_opening: float = 0.036, gate_thickness: float = 0.025,
+                         gate_lip: str = "flat",
                          toe_distance: float = 1.5, channel_length: float | None = None,
                          channel_height: float | None = None,
                          tank_length: float | None = None, tank_depth: float | None = None,
@@ -186,10 +219,11 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     layout: ``"tank"`` (tank behind a fixed gate) or ``"inflow"`` (an inlet of depth d1).
     d1, v1 / fr1 / q: the supercritical inflow; d2: tailwater depth (default Bélanger).
     gate_opening, gate_thickness: the gate (tank layout; 0.025 m gives 3 wall layers at
-    the thesis's dp = gate_opening / 5). toe_distance: expected toe, downstream of x = 0.
+    the thesis's dp = gate_opening / 5); gate_lip: "flat" or "round" (a half circle of
+    diameter gate_thickness). toe_distance: expected toe, downstream of x = 0.
     channel_length: x = 0 to the outlet, default max(3.2, toe + 8 d2 [+ weir_length]).
     channel_height: default 2 d2. tank_length: default 2 tank_depth. tank_depth: default
-    d1 + v1^2 / (2 g velocity_coefficient^2). tank_height: default 1.25 tank_depth.
+    `gate_head` (the lossless head for q through the opening). tank_height: default 1.25 tank_depth.
     tailwater: ``"outlet"`` or ``"weir"`` (weir_height, weir_length: defaults above).
     width: channel width [m] (recorded only; None for a unit width). With `out_dir` the
     mesh is written to ``<out_dir>/hydraulic_jump.msh``. Raises ValueError naming the
@@ -197,7 +231,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     """
     params = {k: _plain(v) for k, v in dict(
         layout=layout, d1=d1, v1=v1, fr1=fr1, q=q, d2=d2, gate_opening=gate_opening,
-        gate_thickness=gate_thickness, toe_distance=toe_distance,
+        gate_thickness=gate_thickness, gate_lip=gate_lip, toe_distance=toe_distance,
         channel_length=channel_length, channel_height=channel_height,
         tank_length=tank_length, tank_depth=tank_depth, tank_height=tank_height,
         velocity_coefficient=velocity_coefficient, tank_inflow=tank_inflow,
@@ -205,6 +239,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         profile_stations=profile_stations, mesh_size=mesh_size).items()}
     _check(layout in LAYOUTS, "layout", layout, f"one of {LAYOUTS}")
     _check(tailwater in TAILWATER, "tailwater", tailwater, f"one of {TAILWATER}")
+    _check(gate_lip in GATE_LIPS, "gate_lip", gate_lip, f"one of {tuple(GATE_LIPS)}")
     _check(isinstance(tank_inflow, bool), "tank_inflow", tank_inflow, "True or False")
     _check(isinstance(profile_stations, int) and not isinstance(profile_stations, bool)
            and profile_stations >= 2, "profile_stations", profile_stations, "an integer >= 2")
@@ -246,8 +281,11 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     Lt = H = Ht = 0.0
     if tank:
         _check(a < Hc, "gate_opening", a, f"< channel_height = {Hc:.6g} m")
-        H = d1 + v1 * v1 / (2.0 * G * cv * cv) if tank_depth is None else float(tank_depth)
-        _check(H > a, "tank_depth", H, f"> gate_opening = {a:.6g} m")
+        cc = GATE_LIPS[gate_lip]
+        H = gate_head(qq, a, cc, cv) if tank_depth is None else float(tank_depth)
+        lip_top = a + (0.5 * t if gate_lip == "round" else 0.0)
+        _check(H > lip_top, "tank_depth", H, f"> the gate lip's top = {lip_top:.6g} m "
+               "(gate_opening, plus the radius of a round lip)")
         Lt = 2.0 * H if tank_length is None else float(tank_length)
         Ht = 1.25 * H if tank_height is None else float(tank_height)
         _check(Ht > H, "tank_height", Ht, f"> tank_depth = {H:.6g} m")
@@ -262,9 +300,11 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
                RegionSpec("tailwater", RegionKind.WATER, tail)]
     xb = -t - Lt
     if tank:
+        lip = _gate_lip(gate_lip, a, t)
         regions.insert(0, RegionSpec("tank", RegionKind.WATER,
-                                     _poly((xb, 0), (0, 0), (0, a), (-t, a), (-t, H), (xb, H))))
-        gap_side = [(0.0, Hc), (0.0, a), (0.0, d1)] if d1 < a else [(0.0, Hc), (0.0, d1)]
+                                     _poly((xb, 0), (0, 0), *lip, (-t, H), (xb, H))))
+        z_lip = lip[0][1]  # where the lip meets the downstream face
+        gap_side = [(0.0, Hc), (0.0, z_lip), (0.0, d1)] if d1 < z_lip else [(0.0, Hc), (0.0, d1)]
         regions.append(RegionSpec("air", RegionKind.AIR, _poly(
             (0, d1), (x_toe, d1), (x_toe, d2), (L, d2), (L, Hc), *gap_side)))
         regions.append(RegionSpec("air_tank", RegionKind.AIR,
@@ -287,8 +327,9 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         inlet = ((0.0, 0.0), (0.0, d1))
     boundaries = [BoundarySpec("walls", BoundaryKind.WALL, tuple(walls))]
     if tank:
-        boundaries.append(BoundarySpec("gate", BoundaryKind.WALL, (
-            ((0.0, Hc), (0.0, a)), ((0.0, a), (-t, a)), ((-t, a), (-t, Ht)))))
+        gate_line = [(0.0, Hc), *lip, (-t, Ht)]
+        boundaries.append(BoundarySpec("gate", BoundaryKind.WALL, tuple(
+            (p0, p1) for p0, p1 in zip(gate_line[:-1], gate_line[1:]))))
     if inlet is not None:
         boundaries.append(BoundarySpec("inlet", BoundaryKind.INLET, (inlet,)))
     boundaries.append(BoundarySpec("outlet", BoundaryKind.OUTLET, (((L, w), (L, Hc)),)))
@@ -320,7 +361,8 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     if tank:
         params["derived"].update(
             tank_depth=H, tank_length=Lt, tank_height=Ht, gate_x=(-t, 0.0),
-            gate_q_estimate=gate_discharge(a, H), gate_opening_for_q=gate_opening_for(qq, H))
+            gate_contraction=cc, gate_q_estimate=gate_discharge(a, H, cc),
+            gate_opening_for_q=gate_opening_for(qq, H, cc))
 
     msh = None if out_dir is None else Path(out_dir) / f"{SCENE}.msh"
     model = build_scene_model(regions, boundaries, mesh_size=mesh_size, msh_path=msh,

@@ -139,8 +139,9 @@ def test_jump_defaults_case5_tank(jump_tank):
     d2 = float(belanger_d2(d1, fr1))
     assert d["q"] == pytest.approx(q) and d["fr1"] == pytest.approx(fr1)
     assert d["d2"] == pytest.approx(d2) and d["Q"] == pytest.approx(0.0468)
-    H = d1 + v1 ** 2 / (2 * G)
-    assert d["tank_depth"] == pytest.approx(H)
+    # the lossless head for q through the flat lip's vena contracta y = 0.61 a
+    H, y = d["tank_depth"], 0.61 * 0.036
+    assert H + (q / H) ** 2 / (2 * G) == pytest.approx(y + q * q / (2 * G * y * y), rel=1e-12)
     L, t, a = 3.2, 0.025, 0.036
     assert d["channel_length"] == pytest.approx(max(3.2, 1.5 + 8 * d2)) == L
     Lt, Ht, Hc = 2 * H, 1.25 * H, 2 * d2
@@ -155,9 +156,13 @@ def test_jump_defaults_case5_tank(jump_tank):
     assert g.water_area == pytest.approx(Lt * H + t * a + 1.5 * d1 + (L - 1.5) * d2, rel=1e-12)
     total = sum(r.area for r in g.regions)
     assert total == pytest.approx((Lt) * Ht + t * a + L * Hc, rel=1e-12)
-    # the jet through the real opening: about half of q (thesis paper D)
-    assert 0.4 < d["gate_q_estimate"] / q < 0.6
-    assert d["gate_opening_for_q"] / a == pytest.approx(2.0, abs=0.1)
+    # that head passes q through the real opening (less the tank's approach velocity head)
+    assert d["gate_q_estimate"] / q == pytest.approx(1.0, abs=0.002)
+    assert d["gate_opening_for_q"] / a == pytest.approx(1.0, abs=0.002)
+    # the toe's energy head d1 + v1^2 / 2g drives about half of q through it (paper D)
+    toe_head = build_hydraulic_jump(tank_depth=d1 + v1 ** 2 / (2 * G)).parameters["derived"]
+    assert 0.4 < toe_head["gate_q_estimate"] / q < 0.6
+    assert toe_head["gate_opening_for_q"] / a == pytest.approx(2.0, abs=0.1)
     json.dumps(g.parameters)
 
 
@@ -224,7 +229,7 @@ def test_jump_chachereau_cases(case, layout):
     assert d["fr1"] > 1.0 > d["fr2"]
     area = 1.5 * d1 + 1.7 * d2
     if layout == "tank":
-        H = d1 + d["v1"] ** 2 / (2 * G)
+        H = d["tank_depth"]
         area += 2 * H * H + 0.025 * 0.036
     assert g.water_area == pytest.approx(area, rel=1e-12)
     p, err = fluid_volume_error(g, 0.036 / 5)  # the thesis's dp = gate opening / 5
@@ -256,6 +261,31 @@ def test_jump_weir_and_closed_tank(tmp_path):
                                          + (L - 1.5) * d2 - wl * w, rel=1e-12)
     assert by_name(g.probes, "Q_down").x == pytest.approx(L - wl - d2)
     assert d["inlet"] is None and d["outlet_level"] is None
+
+
+def test_jump_round_gate_lip():
+    """Chachereau & Chanson's gate: a half circle 0.3 m across whose lowest point is the
+    opening above the bed; no contraction, so the tank holds a + q^2 / (2 g a^2) less
+    its approach velocity head."""
+    q, a, t = 0.0468 / 0.5, 0.036, 0.3
+    g = build_hydraulic_jump(gate_lip="round", gate_thickness=t)
+    d = g.parameters["derived"]
+    H = d["tank_depth"]
+    assert d["gate_contraction"] == 1.0
+    assert H + (q / H) ** 2 / (2 * G) == pytest.approx(a + q * q / (2 * G * a * a), rel=1e-12)
+    lip = by_name(g.boundaries, "gate").points[1:-1]
+    r = np.hypot(lip[:, 0] + t / 2, lip[:, 1] - (a + t / 2))
+    np.testing.assert_allclose(r, t / 2, rtol=1e-12)  # on the circle
+    assert lip[:, 1].min() == pytest.approx(a) and lip[:, 1].max() == pytest.approx(a + t / 2)
+    assert np.all(np.diff(lip[:, 0]) < 0)  # from the downstream face to the upstream one
+    # the water under the gate: the rectangle t x (a + r) less the half disc
+    tank = by_name(g.regions, "tank")
+    Lt = d["tank_length"]
+    assert tank.area == pytest.approx(Lt * H + t * (a + t / 2) - math.pi * (t / 2) ** 2 / 2, rel=1e-3)
+    with pytest.raises(ValueError, match="tank_depth"):
+        build_hydraulic_jump(gate_lip="round", gate_thickness=t, tank_depth=0.15)
+    with pytest.raises(ValueError, match="gate_lip"):
+        build_hydraulic_jump(gate_lip="sharp")
 
 
 def test_jump_d1_above_gate_lip():

@@ -11,7 +11,12 @@ a rounded lip (Chachereau & Chanson 2011), so its jet leaves at about the openin
 0.036 m and thickens by bed friction to the measured d1 (0.038-0.045 m) at the toe. The
 inflow layout therefore prescribes what the gate delivers -- q = Q / B at depth a (v =
 q / a) at x = 0 -- and the outlet holds the measured tailwater d2; the model must then
-*predict* where the toe settles (1.5 m in the flume) and d1 there. With ``case = 0``
+*predict* where the toe settles (1.5 m in the flume) and d1 there. The tank layout
+models the gate itself: a semicircular lip 0.3 m across (``gate_lip=round``; ``flat``: a
+0.025 m plate) with the opening a under its lowest point, and a tank held at the
+lossless head that passes q through it (`geometry.hydraulic_jump.gate_head`: 0.377 m
+for case 5 with the round lip, no contraction), so its flow deficit is what the walls
+and the gap's resolution take (4 particles across a at ci). With ``case = 0``
 the inflow is d1 at fr1 and the tailwater Bélanger's d2 (a frictionless model would
 leave the toe anywhere; a real one pushes it upstream).
 
@@ -85,11 +90,18 @@ PARAMS = (
           "gate opening for a case (the jet leaves the rounded gate at its opening), d1 otherwise",
           lo=0.0, hi=1.0),
     Param("gate_opening", float, 0.036, "m", "sluice-gate opening (tank layout)", lo=0.001, hi=1.0),
+    Param("gate_lip", str, "round", doc="tank layout: the gate's lip, round (the flume's gate, a "
+          "semicircle 0.3 m across: no contraction) or flat (a 0.025 m plate, Cc 0.61)",
+          choices=("round", "flat")),
     Param("toe_distance", float, 1.5, "m", "expected toe position downstream of x = 0", lo=0.1, hi=50.0),
     Param("end_time", float, 8.0, "s", "simulated time", lo=0.0, hi=1.0e4, lo_open=True),
     Param("window", float, 3.0, "s", "the statistics are taken over the last window seconds",
           lo=0.0, hi=1.0e4, lo_open=True),
 )
+
+# Chachereau & Chanson's gate has a semicircular rounded shape 0.3 m across; a flat lip
+# is a plate (3 wall layers at dp = gate_opening / 5)
+GATE_THICKNESS = {"round": 0.3, "flat": 0.025}
 
 PRESETS: dict[str, dict[str, Any]] = {f"case-{c.case}": {"case": c.case} for c in CHACHEREAU_CHANSON_CASES}
 PRESETS["fr1"] = {"case": 0}
@@ -161,6 +173,7 @@ class HydraulicJump(Scene):
             d1 = self.inflow_depth(p)
         return build_hydraulic_jump(
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
+            gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
             toe_distance=p["toe_distance"], tailwater=p["tailwater"],
             width=c.width if c else None, profile_stations=PROFILE_STATIONS, out_dir=out_dir)
 
