@@ -41,6 +41,9 @@ tutorial, with:
   per water cellZone (the mesh is conforming, so a cell is all water or all air);
 * a lifting gate (`foam_cases.gate`): ``system/topoSetDict`` with its row cellSets
   and ``constant/fvOptions`` with their penalization sinks, only when the scene has one;
+* flow sections (`foam_cases.sections`): their faceSets / faceZones in
+  ``system/topoSetDict`` and a ``surfaceFieldValue`` of the phase flux per section in the
+  controlDict, only when the scene has flow sections;
 * ``constant/hRef`` at the top of the domain, so that p = p_rgh + rho g (hRef - z)
   is the pressure relative to the atmosphere at the top: the hydrostatic pressure in
   the water is then rho_w g (depth below the surface) plus rho_air g (air column
@@ -64,6 +67,9 @@ from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from foam_cases.foamio import deep_merge, write_foam_file
 from foam_cases.gate import FV_OPTIONS, TOPO_SET, Gate, fv_options, topo_set_dict
 from foam_cases.mesh import FoamMesh, patch_face_centres
+from foam_cases.sections import SectionPlan
+from foam_cases.sections import function_objects as section_functions
+from foam_cases.sections import topo_set_actions as section_actions
 
 ALPHA = "alpha.water"
 NON_ORTHOGONAL_LIMIT = 0.33
@@ -353,7 +359,10 @@ def _initial_dt(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings) -> flo
     return 0.1 * max_delta_t(geometry, mesh, s)
 
 
-def control_dict(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings) -> CaseFile:
+def control_dict(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings,
+                 sections: SectionPlan | None = None) -> CaseFile:
+    """system/controlDict; with flow sections also their per-step flux sums
+    (`foam_cases.sections`), the only function objects run during the solve."""
     entries = {
         "application": "interFoam",
         "startFrom": "startTime",
@@ -375,6 +384,8 @@ def control_dict(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings) -> Ca
         "maxAlphaCo": float(s.alpha_co),
         "maxDeltaT": max_delta_t(geometry, mesh, s),
     }
+    if sections is not None and sections.sections:
+        entries["functions"] = section_functions(sections)
     return CaseFile("system/controlDict", entries)
 
 
@@ -503,20 +514,32 @@ def turbulence_properties() -> CaseFile:
 
 # ---------------------------------------------------------------- the whole case
 
+def topo_set_file(mesh: FoamMesh, gate: Gate | None = None,
+                  sections: SectionPlan | None = None) -> CaseFile | None:
+    """system/topoSetDict: the gate's row cellSets / cellZones (`foam_cases.gate`) and
+    the flow sections' faceSets / faceZones (`foam_cases.sections`); None when the
+    scene needs neither."""
+    actions = list(topo_set_dict(gate, mesh.thickness)["actions"]) if gate is not None else []
+    if sections is not None:
+        actions += section_actions(sections, mesh.cell_size)
+    return CaseFile(TOPO_SET, {"actions": actions}) if actions else None
+
+
 def gate_files(gate: Gate, mesh: FoamMesh) -> list[CaseFile]:
     """system/topoSetDict (the gate's row cellSets) and constant/fvOptions (their
     momentum sinks), `foam_cases.gate`."""
-    return [CaseFile(TOPO_SET, topo_set_dict(gate, mesh.thickness)),
-            CaseFile(FV_OPTIONS, fv_options(gate))]
+    return [topo_set_file(mesh, gate), CaseFile(FV_OPTIONS, fv_options(gate))]
 
 
 def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
-               functions: Mapping[str, Any] = (), gate: Gate | None = None) -> list[CaseFile]:
+               functions: Mapping[str, Any] = (), gate: Gate | None = None,
+               sections: SectionPlan | None = None) -> list[CaseFile]:
     """Every dictionary and initial field of the case (not the mesh); with a `gate`
-    also its topoSetDict and fvOptions (`gate_files`)."""
+    also its fvOptions, and with a gate or flow `sections` the topoSetDict
+    (`topo_set_file`) and, for the sections, their function objects in the controlDict."""
     open_ = open_boundaries(geometry, mesh, settings)
     files = [
-        control_dict(geometry, mesh, settings),
+        control_dict(geometry, mesh, settings, sections),
         sampling_dict(functions),
         fv_schemes(),
         fv_solution(settings),
@@ -531,8 +554,11 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
         p_rgh_field(mesh, 0.0, open_),
         alpha_field(mesh, 0.0, open_),
     ]
+    topo = topo_set_file(mesh, gate, sections)
+    if topo is not None:
+        files.append(topo)
     if gate is not None:
-        files += gate_files(gate, mesh)
+        files.append(CaseFile(FV_OPTIONS, fv_options(gate)))
     if settings.n_procs > 1:
         files.append(decompose_par_dict(settings.n_procs))
     return files

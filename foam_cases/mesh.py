@@ -437,6 +437,12 @@ def count_cells(case_dir: str | Path) -> int:
     return int(m.group(1))
 
 
+def read_points(case_dir: str | Path) -> np.ndarray:
+    """(n_points, 3) mesh points from constant/polyMesh/points."""
+    poly = Path(case_dir) / "constant" / "polyMesh"
+    return np.asarray(read_foam_file(poly / "points")[None], float).reshape(-1, 3)
+
+
 def patch_face_centres(case_dir: str | Path, patch: str) -> np.ndarray:
     """(n_faces, 3) centres of the faces of `patch`, in the patch's face order (the
     order of its ``value`` lists), from constant/polyMesh/{boundary, faces, points}:
@@ -447,7 +453,7 @@ def patch_face_centres(case_dir: str | Path, patch: str) -> np.ndarray:
     if patch not in boundary:
         raise KeyError(f"{poly / 'boundary'}: no patch {patch!r} (have {sorted(boundary)})")
     start, n = int(boundary[patch]["startFace"]), int(boundary[patch]["nFaces"])
-    points = np.asarray(read_foam_file(poly / "points")[None], float).reshape(-1, 3)
+    points = read_points(case_dir)
     faces = read_foam_file(poly / "faces")[None][start:start + n]
     return np.array([points[np.asarray(f, np.int64)].mean(axis=0) for f in faces],
                     float).reshape(n, 3)

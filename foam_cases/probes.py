@@ -282,7 +282,7 @@ def write_probe_series(path: str | Path, geometry: SceneGeometry, t: np.ndarray,
     """probes.csv in the common format (`geometry.series.write_series`)."""
     unit = {PressureSensor: "Pa", FlowSection: "m^2/s"}
     kinds = {p.name: unit.get(type(p), "m") for p in geometry.probes}
-    units = {name: kinds.get(name, "m") for name in columns}
+    units = {name: "m^2" if name.endswith(":volume") else kinds.get(name, "m") for name in columns}
     header = {"solver": "openfoam", "scene": geometry.scene, **meta,
               "units": units, "probes": [probe_to_dict(p) for p in geometry.probes]}
     return write_series(path, t, columns, header)

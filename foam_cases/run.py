@@ -6,15 +6,17 @@ Steps (each logged in the case folder, ``out_dir/case``):
    gmshToFoam, patch types set;
 2. probe plan and function objects (`foam_cases.probes`), case dictionaries
    (`foam_cases.case`), provenance in ``case/spillbench.json``;
-3. with a lifting gate, topoSet (its row cellSets and cellZones, `foam_cases.gate`);
+3. with a lifting gate or flow sections, topoSet (the gate's row cellSets and
+   cellZones, `foam_cases.gate`; the sections' faceZones, `foam_cases.sections`);
    setFields (initial alpha.water from the WATER regions), a hydrostatic initial
    p_rgh (`foam_cases.initial`), decomposePar when n_procs > 1;
 4. interFoam (serial, or ``mpirun -np N interFoam -parallel``) under watch
    (`foam_cases.runner`);
 5. the probes on every written time: depth from alpha.water over the cells each line
    crosses (found once, before the run), pressure by ``interFoam -postProcess -dict
-   system/sampling`` (in parallel too); ``out_dir/probes.csv`` in the common
-   probe-series format (what was measured up to a crash, too) and
+   system/sampling`` (in parallel too), the flow sections' ``<section>:volume`` from
+   the phase flux summed every step (`foam_cases.sections`); ``out_dir/probes.csv`` in
+   the common probe-series format (what was measured up to a crash, too) and
    ``out_dir/foam_result.json`` (the `FoamResult`; benchmarks/ writes its own
    summary.json beside it).
 
@@ -47,12 +49,14 @@ from foam_cases.foamio import write_foam_file
 from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
 from foam_cases.initial import cell_centres, hydrostatic_p_rgh, region_fields
 from foam_cases.mesh import FoamMesh, check_supported, count_cells, mesh_style, patch_type, \
-    set_patch_types, write_extruded_msh
+    read_points, set_patch_types, write_extruded_msh
 from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
     write_line_sampling
 from foam_cases.probes import ProbePlan, collect_series, function_objects, line_specs, \
     plan_probes, write_probe_series
 from foam_cases.runner import FoamRunError, run_solver, run_utility
+from foam_cases.sections import SectionPlan, plan_sections, read_volumes
+from foam_cases.sections import check_topo_set_log as check_section_sets
 
 RESULT_FILE = "foam_result.json"
 """`FoamResult.to_dict()` of the run, in out_dir."""
@@ -146,12 +150,15 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
     write_case(case, files, {k: v for k, v in (extra or {}).items() if k in paths})
 
 
-def make_gate_sets(case: Path, gate: Gate) -> None:
-    """topoSet: the gate's row cellSets (system/topoSetDict, `foam_cases.gate`),
-    each checked to hold one row of the gate's cells."""
+def make_sets(case: Path, gate: Gate | None, sections: SectionPlan) -> None:
+    """topoSet (system/topoSetDict): the gate's row cellSets (`foam_cases.gate`), each
+    checked to hold one row of the gate's cells, and the flow sections' faceZones
+    (`foam_cases.sections`), each checked to hold its line's faces."""
     log = run_utility(case, "topoSet")
     try:
-        check_topo_set_log(log, gate)
+        if gate is not None:
+            check_topo_set_log(log, gate)
+        check_section_sets(log, sections)
     except ValueError as exc:
         raise FoamRunError(str(exc), log) from None
 
@@ -249,17 +256,19 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     try:
         mesh = build_mesh(geometry, case, cell_size=cell_size, style=style)
         plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
-        files = case_files(geometry, mesh, s, function_objects(plan), gate)
+        sections = plan_sections(geometry, read_points(case), cell_size=cell_size,
+                                 thickness=mesh.thickness) if plan.flows else SectionPlan()
+        files = case_files(geometry, mesh, s, function_objects(plan), gate, sections)
         write_case(case, files, extra)
         _write_json(case / "spillbench.json", {
             "scene": geometry.scene, "parameters": geometry.parameters,
             "cell_size": cell_size, "settings": asdict(s), "extra": extra or {},
             "n_cells": mesh.n_cells, "patches": mesh.patch_types,
             "zones": {k: v.value for k, v in mesh.zones.items()},
-            "probe_columns": plan.names, "versions": _versions(),
+            "probe_columns": plan.names, **sections.meta(), "versions": _versions(),
         })
-        if gate is not None:
-            make_gate_sets(case, gate)
+        if gate is not None or sections.sections:
+            make_sets(case, gate, sections)
         run_utility(case, "setFields")
         initialise_pressure(case, geometry, mesh, s, extra)
         lines = find_line_cells(case, mesh, plan)
@@ -285,10 +294,15 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
             t, columns = collect_series(case, plan, mesh.n_cells, lines)
         except (FoamRunError, ValueError) as exc:
             cause = "; ".join(c for c in (cause, f"probe sampling: {exc}") if c)
+    if t.size and sections.sections:
+        try:
+            columns.update(read_volumes(case, sections, t))
+        except (OSError, ValueError) as exc:
+            cause = "; ".join(c for c in (cause, f"section flux: {exc}") if c)
     if t.size:
         write_probe_series(series_path, geometry, t, columns, {
             "cell_size": cell_size, "n_cells": mesh.n_cells, "stable": not cause,
-            "cause": cause})
+            "cause": cause, **sections.meta()})
     res = FoamResult(scene=geometry.scene, n_cells=mesh.n_cells, n_procs=n_procs,
                      cell_size=float(cell_size), end_time=float(end_time), t_end=run.t_end,
                      n_steps=run.n_steps, wall_time_s=run.wall_time_s,
