@@ -292,6 +292,25 @@ def counted_flows(t, columns, sections, reference: float, t0: float) -> dict[str
     return out
 
 
+def balance_flows(t, columns, sections, t0: float) -> tuple[dict[str, float], str]:
+    """The mean flow [m^2/s] over [t0, end] through each of `sections` for a continuity
+    balance, and which measurement it is: ``"counted"`` -- the time-integrated volume
+    through the section, (V(t1) - V(t0)) / (t1 - t0) (`counted_flow_rate`), when the
+    series has ``<section>:volume`` for every section (SPH: the particles counted each
+    step, sph.flow_count; OpenFOAM: the phase flux summed over the section's faces each
+    step, foam_cases.sections) -- else ``"sampled"``, the trapezoidal mean of the
+    section's flux sampled at the output times (`flow_rate_mean`).
+
+    Why the integrated volumes where they exist: the stored volume changes by exactly
+    integral (Q_in - Q_out) dt over the window, which the integrated volumes give to the
+    solver's own bookkeeping, while flux samples every output interval alias the
+    fluctuations of a wavy tailwater (measured on the interFoam ci jump, README)."""
+    volumes = [columns.get(f"{name}:volume") for name in sections]
+    if all(v is not None for v in volumes):
+        return {name: counted_flow_rate(t, v, t0) for name, v in zip(sections, volumes)}, "counted"
+    return {name: flow_rate_mean(t, columns[name], t0) for name in sections}, "sampled"
+
+
 def storage_rate(t, x_stations, depth_profile, x0: float, x1: float, t0: float,
                  t1: float | None = None) -> float:
     """Mean rate of change of the water stored between two sections over [t0, t1]:

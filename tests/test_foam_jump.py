@@ -10,8 +10,9 @@
   across the opening, 5 s, last 2.5 s), judged by the metrics the SPH run has
   (benchmarks/scenes/hydraulic_jump.py): the inflow within 2 %, Fr1 > 1 > Fr2, d1 where
   the roller begins within 10 % of the measured 0.0444 m, continuity between the flow
-  sections within 3 % of q (see FOAM_BALANCE_TOLERANCE), and d2 within the ci tolerance
-  of 5 % (a strict xfail, see its reason).
+  sections within the common 2 % of q from the phase flux integrated every step through
+  the sections' faceZones (`foam_cases.sections`), and d2 within the ci tolerance of 5 %
+  (a strict xfail, see its reason).
 
 Toe position: `benchmarks.metrics.toe_position` (the one implementation both solvers'
 metrics use): the first station of the ``toe`` profile, from upstream, where the depth
@@ -24,6 +25,7 @@ import pytest
 
 from benchmarks.analytic import CHACHEREAU_CHANSON_CASES
 from benchmarks.metrics import toe_position
+from benchmarks.scenes.hydraulic_jump import BALANCE_TOLERANCE
 from foam_cases.case import CaseSettings, OpenBoundaries, case_files, open_boundaries
 from foam_cases.foamio import read_foam_file
 from foam_cases.probes import plan_probes
@@ -130,19 +132,18 @@ def test_case5_supercritical_to_subcritical(case5):
     assert abs(d1["error"]) <= 0.10, d1  # the jet's depth where the roller begins vs 0.0444 m
 
 
-# The interFoam sections integrate the cell-centred alpha.water U_x on a line, not the
-# face flux alphaPhi that MULES conserves: in the wavy tailwater the two differ by about
-# 2 % of q (two runs of this case, 2026-12-15: +2.08 % and -1.27 %; SPH +0.3 %), so the
-# OpenFOAM side is held to 3 % (issue 3: sample alphaPhi through a faceZone instead).
-FOAM_BALANCE_TOLERANCE = 0.03
-
-
 @pytest.mark.openfoam
 @pytest.mark.slow
 def test_case5_continuity_between_the_flow_sections(case5):
-    """Continuity as for the SPH run: Q_up - Q_down - dV/dt, here within 3 % of q."""
-    m = case5["metrics"]["mass_balance"]
-    assert abs(m["value"]) <= FOAM_BALANCE_TOLERANCE, m
+    """Continuity as for the SPH run: Q_up - Q_down - dV/dt within 2 % of q, with the
+    flows the solver's phase flux moved through the sections (integrated every step).
+    Measured 2026-12-15: -0.02 % of q; the same run's flows sampled every 0.05 s from
+    the cell-centred alpha U_x give -1.27 % (another run: +2.08 %), which is why the
+    balance uses the integrated flows (`benchmarks.metrics.balance_flows`)."""
+    m = case5["metrics"]
+    assert m["balance_integrated"]["value"] == 1.0, "the series has no <section>:volume"
+    assert abs(m["Q_up_count"]["error"]) <= 0.02, m["Q_up_count"]  # what the inlet sets
+    assert abs(m["mass_balance"]["value"]) <= BALANCE_TOLERANCE, m["mass_balance"]
 
 
 @pytest.mark.openfoam

@@ -98,3 +98,22 @@ def test_metric_record():
     assert d["error"] == pytest.approx(0.014 / 1.186)
     assert m.Metric("x", 1.0).to_dict()["passed"] is None
     assert math.isinf(m.Metric.against("y", 1.0, 0.0, relative=True).error)
+
+
+def test_balance_flows_integrated_where_every_section_has_them():
+    """A flux q0 + A sin(2 pi f t) with f the sampling rate (20 Hz, outputs every 0.05 s)
+    aliases to a constant in the samples: their mean is off by A sin(phase); the
+    integrated volume V(t) = q0 t + A (1 - cos(2 pi f t)) / (2 pi f), read at the same
+    output times, gives q0 exactly over whole periods."""
+    q0, amp, f, phase = 0.0936, 0.01, 20.0, 0.7
+    t = np.round(np.arange(0.0, 5.0 + 1e-9, 0.05), 10)
+    w = 2.0 * math.pi * f
+    flux = q0 + amp * np.sin(w * t + phase)
+    volume = q0 * t + amp * (math.cos(phase) - np.cos(w * t + phase)) / w
+    cols = {"up": flux, "down": flux, "up:volume": volume, "down:volume": volume}
+    flows, basis = m.balance_flows(t, cols, ("up", "down"), 2.5)
+    assert basis == "counted" and flows["up"] == pytest.approx(q0, rel=1e-9)
+    flows, basis = m.balance_flows(t, {"up": flux, "down": flux, "up:volume": volume},
+                                   ("up", "down"), 2.5)
+    assert basis == "sampled"  # one section without a volume: both sampled, never mixed
+    assert flows["up"] == pytest.approx(q0 + amp * math.sin(phase), rel=1e-9)

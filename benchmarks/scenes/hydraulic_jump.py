@@ -26,13 +26,19 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
 * ``d1_at_toe``: the supercritical depth where the roller begins (`jet_depth_at_toe`)
   against the measured d1, reported; ``fr1`` (> 1) from it and Q_up, ``fr2`` (< 1) from the d2
   gauge and Q_down;
-* ``Q_up_count``, ``Q_down_count``: the same flows by counting the particles through the
-  sections (SPH only, where the series has ``<section>:volume``), reported;
+* ``Q_up_count``, ``Q_down_count``: the same flows from the volume that went through the
+  sections, integrated every step (where the series has ``<section>:volume``: SPH
+  counts the particles, interFoam sums the phase flux alphaPhi over the section's
+  faces), reported;
 * ``storage_rate``: dV/dt / q, the change of the water stored between the two flow
   sections over the window (`storage_rate`; a jump still moving stores or releases
   water, so Q_down differs from Q_up by it), reported; ``mass_balance``: (Q_up - Q_down -
-  dV/dt) / q, continuity between the sections, within 2 % (the two flux probes and the
-  depth profile measured independently, sampled every 0.05 s);
+  dV/dt) / q, continuity between the sections, within 2 %, with the time-integrated
+  flows (``*_count``) where the solver provides them for both sections, else the
+  sampled ones (`benchmarks.metrics.balance_flows`; the depth profile is sampled every
+  0.05 s); ``balance_integrated`` says which (1: integrated, 0: sampled), and with the
+  integrated flows ``mass_balance_sampled`` is the same balance from the sampled flows,
+  reported;
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
 * ``roller_length`` against Hager's correlation, reported; ``quasi_steady_time``: when
   the toe settled within 5 % of the toe distance of its final mean, reported;
@@ -52,7 +58,8 @@ import numpy as np
 
 from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal, froude,
                                  hager_roller_length, murzyn_chanson_fluctuation)
-from benchmarks.metrics import (Metric, ap_statistics, counted_flows, dominant_frequency,
+from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_flows,
+                                dominant_frequency,
                                 flow_rate_mean, fluctuation_profile, quasi_steady_time, roller_end,
                                 storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import G, Scene, Series
@@ -215,9 +222,15 @@ class HydraulicJump(Scene):
         derived = self.build_geometry(p, None).parameters["derived"]
         storage = storage_rate(t, x, profile, derived["x_q_up"], derived["x_q_down"], t0)
         out["storage_rate"] = Metric("storage_rate", storage / q, None, None, "-")
-        balance = (out["Q_up"].value - out["Q_down"].value - storage) / q
+        flows, basis = balance_flows(t, series.columns, ("Q_up", "Q_down"), t0)
+        balance = (flows["Q_up"] - flows["Q_down"] - storage) / q
         out["mass_balance"] = Metric("mass_balance", balance, 0.0, balance, "-", BALANCE_TOLERANCE,
                                      bool(abs(balance) <= BALANCE_TOLERANCE))
+        out["balance_integrated"] = Metric("balance_integrated", float(basis == "counted"),
+                                           None, None, "-")
+        if basis == "counted":
+            sampled = (out["Q_up"].value - out["Q_down"].value - storage) / q
+            out["mass_balance_sampled"] = Metric("mass_balance_sampled", sampled, 0.0, sampled, "-")
         out["quasi_steady_time"] = Metric("quasi_steady_time",
                                           quasi_steady_time(t, toe, stats.mean, STEADY_BAND * xt),
                                           None, None, "s")
