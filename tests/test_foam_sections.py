@@ -9,7 +9,10 @@
   break's case has no faceZones and no function objects; a short jump run (0.06 s of
   case 5 on a 2 cm mesh) writes ``Q_up:volume`` whose mean flow is the prescribed
   inflow q (the jet fills the section from t = 0) within 1 %, and agrees with the
-  cell-centred section flux there within 1 %.
+  cell-centred section flux there within 1 %; every face of the faceZones is flipped
+  exactly where its normal points upstream, and the function object's sum at the last
+  step is the oriented sum of the alphaPhi0.water written then (the faces' flip applied:
+  on the ci jump the upper, air-filled faces of Q_up are flipped).
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ from benchmarks.analytic import CHACHEREAU_CHANSON_CASES
 from benchmarks.metrics import counted_flow_rate
 from foam_cases.case import CaseSettings, case_files
 from foam_cases.foamio import read_foam_file, write_foam_file
+from foam_cases.mesh import read_points
 from foam_cases.run import build_mesh, run_case
 from foam_cases.sections import (FLUX_FIELD, OUTPUT_FILE, SectionPlan, check_topo_set_log,
                                  function_objects, integrate_flux, plan_sections, read_flux,
@@ -197,3 +201,23 @@ def test_jump_counts_the_prescribed_inflow(openfoam, tmp_path):
     assert q_count == pytest.approx(CASE5.q, rel=0.01)  # inlet at 0.04 m * v1: q
     q_cells = float(np.mean(cols["Q_up"][1:]))
     assert q_count == pytest.approx(q_cells, rel=0.01)
+    case = res.case_dir
+    poly = case / "constant" / "polyMesh"
+    points, faces = read_points(case), read_foam_file(poly / "faces")[None]
+    phi = np.asarray(read_foam_file(case / "0.06" / FLUX_FIELD)["internalField"], float)
+    for name, zone in read_foam_file(poly / "faceZones")[None]:
+        labels = np.asarray(_list(zone["faceLabels"]), int)
+        flip = np.broadcast_to(np.asarray(_list(zone["flipMap"]), bool), labels.shape)
+        nx = [np.cross(*(points[np.asarray(faces[i])][1:3] - points[faces[i][0]]))[0]
+              for i in labels]
+        np.testing.assert_array_equal(flip, np.asarray(nx) < 0, err_msg=name)
+        fo = f"sectionFlux_{name.removeprefix('section_')}"
+        t_fo, f_fo, _ = read_flux(case / "postProcessing" / fo / "0" / OUTPUT_FILE)
+        assert t_fo[-1] == pytest.approx(0.06)
+        assert f_fo[-1] == pytest.approx(float(np.sum(np.where(flip, -1.0, 1.0) * phi[labels])),
+                                         rel=1e-9, abs=1e-15)
+
+
+def _list(value):
+    """foamlib's typed list ('List<label>', [...]) or a plain list / uniform value."""
+    return value[-1] if isinstance(value, tuple) else value

@@ -10,8 +10,10 @@ length and A/P statistics are reported in the summary.
 Measured at ci (5 s, last 2.5 s; 2026-12-15: fluid-only SPS velocity gradient, the
 outlet's external speed q / d2, an absorbing layer ahead of it): Q_up +0.04 %, Q_down
 +0.10 %, d2 0.1833 m (-2.0 % of the experiment), d1 where the roller begins 0.0443 m
-(measured 0.0444), Fr1 3.21, toe 1.59 m (+6.3 %), mass balance +0.3 % of q; counted
-through the sections (the thesis's particle counting) Q_up +0.0 %, Q_down +0.35 %.
+(measured 0.0444), Fr1 3.21, toe 1.59 m (+6.3 %); counted through the sections (the
+thesis's particle counting) Q_up +0.0 %, Q_down +0.35 %; mass balance +0.004 % of q with
+the counted flows (the rule for both solvers, `benchmarks.metrics.balance_flows`; the
+kernel-interpolated flows sampled every 0.05 s give +0.30 %, `mass_balance_sampled`).
 The jump is not settled at 5 s: the toe still moves (+0.11 m/s), and run to 10 s
 (last 4 s) it swings back upstream (1.39 m, -0.06 m/s) while the tailwater refills
 (storage +9 % of q, Q_down -9.5 %, d2 -8 %): the ci window's 5 % on Q_down and d2
