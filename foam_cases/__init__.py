@@ -13,7 +13,8 @@ Public entry::
 
 Modules, one concern each: `env` (where OpenFOAM is), `foamio` (foamlib writing),
 `mesh` (extruded mesh, patch types), `case` (dictionaries), `initial` (hydrostatic
-p_rgh), `probes` and `depth` (probe sampling -> series), `monitor` (log reading),
+p_rgh), `probes` and `depth` (probe sampling -> series), `sections` (flow sections
+from the per-step phase flux through faceZones), `monitor` (log reading),
 `runner` (processes), `run` (`run_case`).
 """
 from foam_cases.case import CaseSettings

@@ -16,7 +16,9 @@ Definitions (the OpenFOAM side of `geometry.probes`):
 * Flow rate (FlowSection): the water volume flow per unit width through the vertical
   segment x, z0..z1, ``q = integral_{z0}^{z1} alpha.water U_x dz`` [m^2/s] -- the same
   lines and cell weights as depth, with alpha.water * U_x of the crossed cells (the
-  cell-centred counterpart of the phase flux alphaPhi through the faces there).
+  cell-centred counterpart of the phase flux alphaPhi through the faces there; the
+  phase flux itself, summed over the section's faces and integrated every step, is
+  the ``<section>:volume`` column of `foam_cases.sections`).
 * Pressure (PressureSensor): ``p`` (with hRef at the top of the domain: the
   pressure relative to the atmosphere there) from a ``probes`` function object at
   the sensor point, moved 1e-4 cell sizes into the fluid when it lies on a wall,
