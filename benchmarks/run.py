@@ -89,6 +89,7 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume:
                          frame_every=10, progress=progress, label=f"{spec.scene.name}/{spec.preset}",
                          max_density_deviation=spec.solver_options["stop_density_deviation"],
                          max_energy_growth=spec.solver_options["stop_energy_growth"],
+                         remove_through_wall=spec.solver_options["remove_through_wall"],
                          side_wall_reach=spec.solver_options["side_wall_reach"],
                          resume=resume, **({} if checkpoint_interval is None
                                            else {"checkpoint_interval": checkpoint_interval}))

@@ -45,6 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
+from foam_cases.monitor import topo_set_sizes
 
 PENALTY = 1.0e9
 """K of the gate's momentum sink -K U [kg/(m^3 s)]: about 500 rho_w / dt at the ci
@@ -253,9 +254,7 @@ def fv_options(gate: Gate, penalty: float = PENALTY, rho_ref: float = RHO_REF) -
 def check_topo_set_log(log: str | Path, gate: Gate) -> None:
     """Every row's cellSet holds `gate.n_across` cells (from topoSet's ``cellSet NAME
     now size N`` lines); ValueError names the first row that does not."""
-    text = Path(log).read_text(errors="replace")
-    sizes = {m.group(1): int(m.group(2))
-             for m in re.finditer(r"cellSet\s+(\S+)\s+now size\s+(\d+)", text)}
+    sizes = topo_set_sizes(Path(log).read_text(errors="replace"), "cellSet")
     for r in gate.rows:
         if sizes.get(r.name) != gate.n_across:
             raise ValueError(f"topoSet: cellSet {r.name} (z {r.z0:g}..{r.z1:g} m) has "

@@ -180,3 +180,10 @@ class LogMonitor:
         if not self.ended:
             return f"{program} stopped without its End line at {self.time_text()}"
         return ""
+
+
+def topo_set_sizes(log_text: str, kind: str) -> dict[str, int]:
+    """{set name: size} from topoSet's ``<kind> NAME now size N`` lines (kind: cellSet,
+    faceSet, faceZoneSet, ...), the last size of each set."""
+    return {m.group(1): int(m.group(2))
+            for m in re.finditer(rf"\b{kind}\s+(\S+)\s+now size\s+(\d+)", log_text)}

@@ -53,6 +53,7 @@ import numpy as np
 
 from geometry.model import SceneGeometry
 from geometry.probes import FlowSection
+from foam_cases.monitor import topo_set_sizes
 
 FLUX_FIELD = "alphaPhi0.water"
 FO_PREFIX = "sectionFlux_"
@@ -180,8 +181,7 @@ def check_topo_set_log(log: str | Path, plan: SectionPlan) -> None:
     names the first that does not."""
     text = Path(log).read_text(errors="replace")
     for kind in ("faceSet", "faceZoneSet"):
-        sizes = {m.group(1): int(m.group(2))
-                 for m in re.finditer(rf"\b{kind}\s+(\S+)\s+now size\s+(\d+)", text)}
+        sizes = topo_set_sizes(text, kind)
         for s in plan.sections:
             if sizes.get(s.zone) != s.n_faces:
                 raise ValueError(f"topoSet: {kind} {s.zone} (x = {s.x_face:g} m, z {s.z_lo:g}.."

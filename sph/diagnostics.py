@@ -6,6 +6,15 @@ deviation max |rho/rho0 - 1| against a limit; particles that left the domain box
 (outside the fluid container, nearer to a wall curve than to an open boundary); the time
 step collapsing below a floor (reported by the step loop itself).
 
+Fluid trapped in a wall. A fluid particle that slipped between wall particles and sits
+deeper than `remove_depth` behind the wall surface (distance to the nearest wall curve)
+no longer represents the flow: the wall particles around it push it about at the jet's
+speed and compress it (case 5, tank layout: one particle in the bed under the tank at
+7-11 % density deviation, which stopped the run as "too compressible"). `trapped`
+finds them; the run takes them out of the flow (as DualSPHysics excludes particles
+whose density leaves its bounds), counts them (``removed_through_wall``) and books their
+mass as lost in the mass balance, so the loss is reported, not hidden.
+
 `Health` carries the monitors' values and, when unhealthy, a sentence that says what,
 where (particle index and position) and when.
 """
@@ -100,6 +109,25 @@ class HealthCheck:
         d_wall = _distance_to_segments(pts[outside], self.wall_segs)
         d_open = _distance_to_segments(pts[outside], self.open_segs)
         return np.union1d(outside[d_wall < d_open], sides)
+
+    def trapped(self, state, n: int, depth: float) -> np.ndarray:
+        """Indices of fluid particles more than `depth` behind a wall surface (2D: in the
+        x-z section; 3D slice: also beyond a side wall by more than `depth`)."""
+        kind = state["kind"][:n]
+        idx = np.nonzero(kind == 0)[0]
+        if self.container is None or idx.size == 0 or not depth > 0.0:
+            return np.zeros(0, dtype=int)
+        pos = state["pos"][:, idx]
+        pts = pos[[0, -1]].T
+        outside = np.nonzero(~self.container.contains_points(pts, radius=1e-12))[0]
+        deep = np.zeros(0, dtype=int)
+        if outside.size:
+            d_wall = _distance_to_segments(pts[outside], self.wall_segs)
+            d_open = _distance_to_segments(pts[outside], self.open_segs)
+            deep = outside[(d_wall < d_open) & (d_wall > depth)]
+        if self.width > 0.0:
+            deep = np.union1d(deep, np.nonzero((pos[1] < -depth) | (pos[1] > self.width + depth))[0])
+        return idx[deep]
 
     @staticmethod
     def _fmt(p) -> str:

@@ -43,8 +43,8 @@ from sph.flow_count import section_array
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
-from sph.open_boundaries import (Inlet, Outlet, buffer_floor, buffer_particles, from_geometry,
-                                 spec_arrays)
+from sph.open_boundaries import (FAR, Inlet, Outlet, buffer_floor, buffer_particles,
+                                 from_geometry, spec_arrays)
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, make_step
@@ -72,6 +72,9 @@ class RunOptions:
     checkpoint_interval: float = DEFAULT_INTERVAL_S
     resume: bool = False  # continue from out_dir/checkpoint.npz
     max_energy_growth: float = 0.1  # stop when KE + PE grew by this times M0 g H (sph.energy)
+    # fluid found deeper than this many dp behind a wall at an output is taken out of the
+    # flow and counted (sph.diagnostics, "Fluid trapped in a wall"); 0: kept
+    remove_through_wall: float = 1.0
     # 3D: side walls stand under the domain's lattice points within this distance of the
     # section's water and walls (0: under the whole domain), see `_extrude`
     side_wall_reach: float = 0.0
@@ -180,6 +183,8 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
     if open_specs is not None:
         bpos, bvel, brho, bkind = buffer_particles(config, open_specs[0], particles.origin, config.dp,
                                                    open_specs[1])
+        keep = _clear_of(pos, kind, bpos, config.dp)
+        pos, kind, body, rho, vel = pos[:, keep], kind[keep], body[keep], rho[keep], vel[:, keep]
         floor = _new_points(buffer_floor(list(open_specs[0]) + list(open_specs[1]), particles.origin,
                                          config.dp, WALL_LAYERS, _touches_wall(geometry)), pos, config.dp)
         bpos = np.concatenate([bpos, floor], axis=1)
@@ -277,8 +282,15 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
                 cause = (f"time step collapsed below {dt_floor:.3g} s at t = {t:.6g} s "
                          f"(step {steps}): forces or sound speed blew up")
                 break
+            if options.remove_through_wall > 0.0:
+                gone = health.trapped(state, n, options.remove_through_wall * config.dp)
+                if gone.size:
+                    state["pos"][:, gone] = FAR  # dropped by the neighbour sort, as outlets do
+                    state["vel"][:, gone] = 0.0
+                    monitors["removed_through_wall"] = monitors.get("removed_through_wall", 0) + int(gone.size)
             n = plan.refresh(n, *args)  # cell list and pressure at the current positions
-            h = health(t, state, n, n_fluid + _net_open_inflow(state))
+            h = health(t, state, n, n_fluid + _net_open_inflow(state)
+                       - monitors.get("removed_through_wall", 0))
             monitors["max_density_deviation"] = max(monitors["max_density_deviation"], h.density_deviation)
             monitors["max_escaped"] = max(monitors["max_escaped"], h.n_escaped)
             monitors["max_through_wall"] = max(monitors["max_through_wall"], h.n_through_wall)
@@ -396,6 +408,28 @@ def _touches_wall(geometry: SceneGeometry):
     ends = [np.asarray(b.points, float) for b in geometry.boundaries_of(BoundaryKind.WALL)]
     pts = np.concatenate(ends) if ends else np.zeros((0, 2))
     return lambda p: bool(pts.size and np.min(np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])) < 1e-9)
+
+
+BUFFER_GAP = 0.75  # [dp] the closest a wall particle may start to a buffer particle
+
+
+def _clear_of(pos: np.ndarray, kind: np.ndarray, buffers: np.ndarray, dp: float) -> np.ndarray:
+    """Mask of the particles to keep: all but the wall particles closer than BUFFER_GAP dp
+    to a buffer particle. Where a wall meets an open boundary off the fluid lattice (the
+    tank's back wall above its level inlet: the wall layers sit at (l + 1/2) dp from the
+    wall, the buffer on the lattice), a wall particle can start half a spacing from a
+    buffer one; as the buffer moves past it, a DBC wall particle's density rose 25 % in
+    0.45 s and shot the tank's corner water out at 2.7 m/s (case 5, tank layout, ci)."""
+    keep = np.ones(kind.size, dtype=bool)
+    walls = np.nonzero(kind != ParticleKind.FLUID)[0]
+    if walls.size == 0 or buffers.shape[1] == 0:
+        return keep
+    lo, hi = buffers.min(axis=1) - dp, buffers.max(axis=1) + dp
+    near = walls[np.all((pos[:, walls] >= lo[:, None]) & (pos[:, walls] <= hi[:, None]), axis=0)]
+    for i in near:
+        if np.min(np.sum((buffers - pos[:, i:i + 1]) ** 2, axis=0)) < (BUFFER_GAP * dp) ** 2:
+            keep[i] = False
+    return keep
 
 
 def _new_points(points: np.ndarray, existing: np.ndarray, dp: float) -> np.ndarray:

@@ -147,3 +147,20 @@ def test_stability_table_from_summaries(tmp_path):
     assert f"| {runs[0].id} | stable |" in md and f"| {runs[1].id} | missing |" in md
     data = json.loads((tmp_path / "stability.json").read_text())
     assert len(data["cases"]) == len(runs)
+
+
+def test_fluid_trapped_in_a_wall_is_found_by_its_depth_behind_the_wall():
+    """`HealthCheck.trapped`: fluid deeper than the given depth behind a wall (the bed of
+    a 1 m x 1 m tank, walls left, bottom, right, open top) -- not fluid at the surface,
+    not fluid just past it, not fluid above the open top, not walls."""
+    from sph.diagnostics import HealthCheck
+
+    container = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    check = HealthCheck(rho0=RHO0, max_density_deviation=0.1, container=container,
+                        wall_lines=TANK, open_lines=[np.array([[1.0, 1.0], [0.0, 1.0]])])
+    pts = np.array([[0.5, 0.5], [0.5, -0.004], [0.5, -0.03], [-0.05, 0.5], [0.5, 1.2], [0.3, -0.05]]).T
+    kind = np.array([0, 0, 0, 0, 0, 1], np.int8)  # the last: a wall particle
+    s = _State(pos=pts, kind=kind)
+    assert check.trapped(s, 6, depth=0.01).tolist() == [2, 3]
+    assert check.trapped(s, 6, depth=0.0).size == 0  # 0: the removal is off
+    assert check._through_wall(pts[:, kind == 0]).tolist() == [1, 2, 3]  # counted, all of them

@@ -53,6 +53,9 @@ SPH_PARAMS: tuple[Param, ...] = (
           "of the fluid exceeds this at an output", lo=0.0, hi=1.0, lo_open=True),
     Param("stop_energy_growth", float, 0.1, doc="stop as unstable when the mechanical energy "
           "grew by this times M0 g H", lo=0.0, hi=100.0, lo_open=True),
+    Param("remove_through_wall", float, 1.0, doc="fluid found deeper than this many dp behind a "
+          "wall at an output leaves the flow, counted (monitors.removed_through_wall) and its "
+          "mass booked as lost; 0: kept", lo=0.0, hi=100.0),
 )
 
 
