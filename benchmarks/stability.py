@@ -101,7 +101,8 @@ def _monitor_text(row: dict) -> str:
     m = row.get("monitors") or {}
     if row.get("solver") == "sph":
         keys = [("rho dev", "max_density_deviation"), ("escaped", "max_escaped"),
-                ("through wall", "max_through_wall"), ("energy growth", "max_energy_growth"),
+                ("through wall", "max_through_wall"), ("removed from walls", "removed_through_wall"),
+                ("energy growth", "max_energy_growth"),
                 ("mass error", "max_mass_error"), ("bed p noise", "max_bed_pressure_noise"),
                 ("min dt", "min_dt")]
     else:

@@ -282,6 +282,7 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
                 cause = (f"time step collapsed below {dt_floor:.3g} s at t = {t:.6g} s "
                          f"(step {steps}): forces or sound speed blew up")
                 break
+            gone = np.zeros(0, dtype=int)
             if options.remove_through_wall > 0.0:
                 gone = health.trapped(state, n, options.remove_through_wall * config.dp)
                 if gone.size:
@@ -291,6 +292,7 @@ def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions)
             n = plan.refresh(n, *args)  # cell list and pressure at the current positions
             h = health(t, state, n, n_fluid + _net_open_inflow(state)
                        - monitors.get("removed_through_wall", 0))
+            h.n_through_wall += int(gone.size)  # the removed ones were through a wall too
             monitors["max_density_deviation"] = max(monitors["max_density_deviation"], h.density_deviation)
             monitors["max_escaped"] = max(monitors["max_escaped"], h.n_escaped)
             monitors["max_through_wall"] = max(monitors["max_through_wall"], h.n_through_wall)
