@@ -119,3 +119,29 @@ def test_case5_energy_budget_dissipates_what_a_jump_must(case5_run):
     upper = _specific_energy(inlet, q) - _specific_energy(d2, q)
     print(f"dissipation {loss:.4f} m of head; jump {lower:.4f}, inlet to tailwater {upper:.4f}")
     assert lower <= loss <= 1.1 * upper, (loss, lower, upper)
+
+
+@pytest.fixture(scope="module")
+def tank_flows():
+    """Q_up of the ci matrix's tank-layout runs, Adami and DBC walls (`tests.ci_runs`)."""
+    return {wall: ci_run(f"hydraulic-jump-case-5-sph-ci-tank-{wall}")[1] for wall in ("adami", "dbc")}
+
+
+# The tank layout at ci: 4 particles across the 0.036 m opening, 3 s, the flow over the
+# last 1.5 s. Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC -42 %; 1.5-3 s:
+# about -4 % and -44 %. The ci tolerance on the Adami flow is 8 %: the gap is 4
+# particles across, and the level inlet holds the tank within +-1 cm (0.377 m).
+TANK_CI_TOLERANCE = 0.08
+
+
+@pytest.mark.slow
+def test_tank_layout_walls_that_do_not_throttle_the_gate(tank_flows):
+    """Issue 4: at the real gate opening, without calibration, Adami's walls pass q
+    within the ci tolerance while DBC walls -- the thesis's -- throttle it by more than
+    25 % (the thesis: 30-50 %, which forced it to enlarge the gate 1.6-1.8 times)."""
+    adami, dbc = (tank_flows[w]["metrics"]["Q_up"] for w in ("adami", "dbc"))
+    for wall, s in tank_flows.items():
+        assert s["stable"], f"{wall}: {s['cause']}"
+    print(f"tank layout Q_up: Adami {adami['error']:+.1%}, DBC {dbc['error']:+.1%}")
+    assert abs(adami["error"]) <= TANK_CI_TOLERANCE, adami
+    assert dbc["error"] < -0.25, dbc
