@@ -86,16 +86,19 @@ class Case:
 
     scene: str
     preset: str
+    variant: str = ""  # the matrix run's tag (a variant of the preset: its own case)
     runs: list[Run] = field(default_factory=list)
     missing: list[Missing] = field(default_factory=list)
 
     @property
     def key(self) -> str:
-        return f"{self.scene}-{self.preset}" if self.preset not in ("-", "") else self.scene
+        base = f"{self.scene}-{self.preset}" if self.preset not in ("-", "") else self.scene
+        return f"{base}-{self.variant}" if self.variant else base
 
     @property
     def title(self) -> str:
-        return f"{self.scene} / {self.preset}" if self.preset not in ("-", "") else self.scene
+        base = f"{self.scene} / {self.preset}" if self.preset not in ("-", "") else self.scene
+        return f"{base} ({self.variant})" if self.variant else base
 
     def solvers(self) -> list[str]:
         return [s for s in SOLVERS if any(r.solver == s for r in self.runs)]
@@ -150,7 +153,7 @@ def read_matrix(root: Path) -> dict | None:
     m = load(str(toml))
     return {"name": m.name, "path": str(m.path),
             "runs": [{"id": r.id, "scene": r.scene, "preset": r.preset, "solver": r.solver,
-                      "resolution": r.resolution} for r in m.runs],
+                      "resolution": r.resolution, "tag": _tag(r)} for r in m.runs],
             "planned": [{"scene": p.scene, "preset": p.preset, "solver": p.solver, "note": p.note}
                         for p in m.planned]}
 
@@ -159,22 +162,23 @@ def collect(root: Path) -> Results:
     root = Path(root)
     runs, bad = read_runs(root)
     matrix = read_matrix(root)
-    cases: dict[tuple[str, str], Case] = {}
+    cases: dict[tuple[str, str, str], Case] = {}
+    tags = {m["id"]: m.get("tag") or _tag(m) for m in (matrix or {}).get("runs", [])}
 
-    def case(scene: str, preset: str | None) -> Case:
-        key = (scene, preset or "-")
+    def case(scene: str, preset: str | None, variant: str = "") -> Case:
+        key = (scene, preset or "-", variant)
         if key not in cases:
-            cases[key] = Case(scene, preset or "-")
+            cases[key] = Case(scene, preset or "-", variant)
         return cases[key]
 
     for r in sorted(runs, key=_sort_key):
-        case(r.scene, r.preset).runs.append(r)
+        case(r.scene, r.preset, tags.get(r.rel, "")).runs.append(r)
     have = {(r.scene, r.preset, r.solver, r.resolution) for r in runs}
     if matrix:
         for m in matrix.get("runs", []):
             if not (root / m["id"] / "summary.json").is_file():
                 why = "in the matrix, not run yet (or the run failed: see .make/" + m["id"] + ".log)"
-                case(m["scene"], m["preset"]).missing.append(
+                case(m["scene"], m["preset"], tags[m["id"]]).missing.append(
                     Missing(m["scene"], m["preset"], m["solver"], m["resolution"], why))
         for p in matrix.get("planned", []):
             case(p["scene"], p.get("preset") or _default_preset(p["scene"])).missing.append(
@@ -189,8 +193,16 @@ def collect(root: Path) -> Results:
                     c.missing.append(Missing(name, preset, solver, None, "no run in this results folder"))
     order = {n: i for i, n in enumerate(SCENES)}
     listed = sorted(cases.values(), key=lambda c: (order.get(c.scene, len(order)), c.scene,
-                                                   _preset_order(c.scene, c.preset)))
+                                                   _preset_order(c.scene, c.preset), c.variant))
     return Results(root, matrix, listed, bad)
+
+
+def _tag(run) -> str:
+    """The tag of a matrix run (a MatrixRun or its matrix.json entry): what its id adds
+    to scene-preset-solver-resolution."""
+    get = run.get if isinstance(run, dict) else lambda k: getattr(run, k)
+    base = "-".join([get("scene"), get("preset"), get("solver"), get("resolution")])
+    return get("id")[len(base) + 1:] if get("id").startswith(base + "-") else ""
 
 
 def _default_preset(scene: str) -> str | None:

@@ -161,3 +161,33 @@ def test_changing_one_entry_reruns_only_that_run(tiny):
     generate(load(str(toml)), out, root=frozen)
     assert _make("-q", "-f", str(mk), targets[0]).returncode == 0
     assert _make("-q", "-f", str(mk), targets[1]).returncode == 1
+
+
+def test_a_tagged_run_is_its_own_case(tmp_path):
+    """Runs that differ by their matrix tag (the tank layout of case 5, a stability
+    variant) are separate cases, not more runs of the plain preset; a missing tagged run
+    is missing in its own case."""
+    import json
+
+    from reports.collect import collect
+
+    def run(rid, **kw):
+        (tmp_path / rid).mkdir()
+        (tmp_path / rid / "summary.json").write_text(json.dumps(
+            {"scene": "hydraulic-jump", "preset": "case-5", "solver": "sph", "resolution": "ci",
+             "stable": True, "metrics": {}, **kw}))
+
+    base = {"scene": "hydraulic-jump", "preset": "case-5", "solver": "sph", "resolution": "ci"}
+    (tmp_path / ".make").mkdir()
+    (tmp_path / ".make" / "matrix.json").write_text(json.dumps({"name": "t", "planned": [], "runs": [
+        {"id": "hydraulic-jump-case-5-sph-ci", **base},
+        {"id": "hydraulic-jump-case-5-sph-ci-tank-adami", **base},
+        {"id": "hydraulic-jump-case-5-sph-ci-tank-dbc", **base}]}))
+    run("hydraulic-jump-case-5-sph-ci")
+    run("hydraulic-jump-case-5-sph-ci-tank-adami")
+    cases = {c.key: c for c in collect(tmp_path).cases if c.scene == "hydraulic-jump" and c.preset == "case-5"}
+    assert len(cases["hydraulic-jump-case-5"].runs) == 1
+    assert len(cases["hydraulic-jump-case-5-tank-adami"].runs) == 1
+    assert cases["hydraulic-jump-case-5-tank-adami"].title == "hydraulic-jump / case-5 (tank-adami)"
+    dbc = cases["hydraulic-jump-case-5-tank-dbc"]
+    assert not dbc.runs and [m.solver for m in dbc.missing] == ["sph"]
