@@ -7,7 +7,7 @@ deviation max |rho/rho0 - 1| against a limit; particles that left the domain box
 step collapsing below a floor (reported by the step loop itself).
 
 Fluid trapped in a wall. A fluid particle that slipped between wall particles and sits
-deeper than `remove_depth` behind the wall surface (distance to the nearest wall curve)
+deeper than `depth` (`RunOptions.remove_through_wall` dp) behind the wall surface
 no longer represents the flow: the wall particles around it push it about at the jet's
 speed and compress it (case 5, tank layout: one particle in the bed under the tank at
 7-11 % density deviation, which stopped the run as "too compressible"). `trapped`

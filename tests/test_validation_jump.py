@@ -128,8 +128,8 @@ def tank_flows():
 
 
 # The tank layout at ci: 4 particles across the 0.036 m opening, 3 s, the flow over the
-# last 1.5 s. Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC -42 %; 1.5-3 s:
-# about -4 % and -44 %. The ci tolerance on the Adami flow is 8 %: the gap is 4
+# last 1.5 s. Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC -42 %; the ci
+# matrix's 3 s runs: -6.0 % and -44.1 %. The ci tolerance on the Adami flow is 8 %: the gap is 4
 # particles across, and the level inlet holds the tank within +-1 cm (0.377 m).
 TANK_CI_TOLERANCE = 0.08
 
