@@ -53,6 +53,7 @@ class MatrixRun:
     sets: dict
     end_time: float | None
     dp: float | None = None  # overrides the resolution's spacing [m]
+    tag: str = ""  # what tells this run from others of its scene/preset/solver/resolution
 
     def cli_args(self) -> list[str]:
         """``spillbench`` arguments of this run, less ``--out``."""
@@ -147,7 +148,7 @@ def _runs(fname: str, runs: list) -> list[MatrixRun]:
             fail(f"{fname}: run[{i}].dp", dp, "a number > 0 [m] (the particle / cell spacing)")
         out.append(MatrixRun(rid, scene.name, preset, r["solver"], r["resolution"], sets,
                              None if end_time is None else float(end_time),
-                             None if dp is None else float(dp)))
+                             None if dp is None else float(dp), str(r.get("tag", ""))))
     return out
 
 

@@ -153,7 +153,7 @@ def read_matrix(root: Path) -> dict | None:
     m = load(str(toml))
     return {"name": m.name, "path": str(m.path),
             "runs": [{"id": r.id, "scene": r.scene, "preset": r.preset, "solver": r.solver,
-                      "resolution": r.resolution, "tag": _tag(r)} for r in m.runs],
+                      "resolution": r.resolution, "tag": r.tag} for r in m.runs],
             "planned": [{"scene": p.scene, "preset": p.preset, "solver": p.solver, "note": p.note}
                         for p in m.planned]}
 
@@ -163,7 +163,7 @@ def collect(root: Path) -> Results:
     runs, bad = read_runs(root)
     matrix = read_matrix(root)
     cases: dict[tuple[str, str, str], Case] = {}
-    tags = {m["id"]: m.get("tag") or _tag(m) for m in (matrix or {}).get("runs", [])}
+    tags = {m["id"]: m.get("tag", "") for m in (matrix or {}).get("runs", [])}
 
     def case(scene: str, preset: str | None, variant: str = "") -> Case:
         key = (scene, preset or "-", variant)
@@ -195,14 +195,6 @@ def collect(root: Path) -> Results:
     listed = sorted(cases.values(), key=lambda c: (order.get(c.scene, len(order)), c.scene,
                                                    _preset_order(c.scene, c.preset), c.variant))
     return Results(root, matrix, listed, bad)
-
-
-def _tag(run) -> str:
-    """The tag of a matrix run (a MatrixRun or its matrix.json entry): what its id adds
-    to scene-preset-solver-resolution."""
-    get = run.get if isinstance(run, dict) else lambda k: getattr(run, k)
-    base = "-".join([get("scene"), get("preset"), get("solver"), get("resolution")])
-    return get("id")[len(base) + 1:] if get("id").startswith(base + "-") else ""
 
 
 def _default_preset(scene: str) -> str | None:

@@ -96,38 +96,38 @@ class HealthCheck:
             health.where = {"particle": i, "position": pos[:, i].tolist()}
         return health
 
-    def _through_wall(self, pos: np.ndarray) -> np.ndarray:
+    def _behind_walls(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(indices, depth) of the positions (rows x[, y], z) behind a wall: outside the
+        fluid container and nearer to a wall curve than to an open boundary (depth: the
+        distance to the nearest wall curve), or beyond a side wall of a 3D slice (depth:
+        the distance past it)."""
         if self.container is None or pos.shape[1] == 0:
-            return np.zeros(0, dtype=int)
+            return np.zeros(0, dtype=int), np.zeros(0)
         pts = pos[[0, -1]].T  # the x-z section (2D rows x, z; 3D rows x, y, z)
+        depth = np.full(pos.shape[1], -np.inf)  # -inf: not behind a wall
         outside = np.nonzero(~self.container.contains_points(pts, radius=1e-12))[0]
-        sides = np.zeros(0, dtype=int)
+        if outside.size:
+            d_wall = _distance_to_segments(pts[outside], self.wall_segs)
+            walled = d_wall < _distance_to_segments(pts[outside], self.open_segs)
+            depth[outside[walled]] = d_wall[walled]
         if self.width > 0.0:
-            sides = np.nonzero((pos[1] < 0.0) | (pos[1] > self.width))[0]
-        if outside.size == 0:
-            return sides
-        d_wall = _distance_to_segments(pts[outside], self.wall_segs)
-        d_open = _distance_to_segments(pts[outside], self.open_segs)
-        return np.union1d(outside[d_wall < d_open], sides)
+            side = np.maximum(-pos[1], pos[1] - self.width)
+            past = side > 0.0
+            depth[past] = np.maximum(depth[past], side[past])
+        idx = np.nonzero(depth > -np.inf)[0]
+        return idx, depth[idx]
+
+    def _through_wall(self, pos: np.ndarray) -> np.ndarray:
+        return self._behind_walls(pos)[0]
 
     def trapped(self, state, n: int, depth: float) -> np.ndarray:
         """Indices of fluid particles more than `depth` behind a wall surface (2D: in the
         x-z section; 3D slice: also beyond a side wall by more than `depth`)."""
-        kind = state["kind"][:n]
-        idx = np.nonzero(kind == 0)[0]
-        if self.container is None or idx.size == 0 or not depth > 0.0:
+        fluid = np.nonzero(state["kind"][:n] == 0)[0]
+        if not depth > 0.0:
             return np.zeros(0, dtype=int)
-        pos = state["pos"][:, idx]
-        pts = pos[[0, -1]].T
-        outside = np.nonzero(~self.container.contains_points(pts, radius=1e-12))[0]
-        deep = np.zeros(0, dtype=int)
-        if outside.size:
-            d_wall = _distance_to_segments(pts[outside], self.wall_segs)
-            d_open = _distance_to_segments(pts[outside], self.open_segs)
-            deep = outside[(d_wall < d_open) & (d_wall > depth)]
-        if self.width > 0.0:
-            deep = np.union1d(deep, np.nonzero((pos[1] < -depth) | (pos[1] > self.width + depth))[0])
-        return idx[deep]
+        idx, behind = self._behind_walls(state["pos"][:, fluid])
+        return fluid[idx[behind > depth]]
 
     @staticmethod
     def _fmt(p) -> str:

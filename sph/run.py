@@ -428,9 +428,8 @@ def _clear_of(pos: np.ndarray, kind: np.ndarray, buffers: np.ndarray, dp: float)
         return keep
     lo, hi = buffers.min(axis=1) - dp, buffers.max(axis=1) + dp
     near = walls[np.all((pos[:, walls] >= lo[:, None]) & (pos[:, walls] <= hi[:, None]), axis=0)]
-    for i in near:
-        if np.min(np.sum((buffers - pos[:, i:i + 1]) ** 2, axis=0)) < (BUFFER_GAP * dp) ** 2:
-            keep[i] = False
+    d2 = np.sum((pos[:, near, None] - buffers[:, None, :]) ** 2, axis=0)  # (near walls, buffers)
+    keep[near[d2.min(axis=1, initial=np.inf) < (BUFFER_GAP * dp) ** 2]] = False
     return keep
 
 

@@ -180,9 +180,9 @@ def test_a_tagged_run_is_its_own_case(tmp_path):
     base = {"scene": "hydraulic-jump", "preset": "case-5", "solver": "sph", "resolution": "ci"}
     (tmp_path / ".make").mkdir()
     (tmp_path / ".make" / "matrix.json").write_text(json.dumps({"name": "t", "planned": [], "runs": [
-        {"id": "hydraulic-jump-case-5-sph-ci", **base},
-        {"id": "hydraulic-jump-case-5-sph-ci-tank-adami", **base},
-        {"id": "hydraulic-jump-case-5-sph-ci-tank-dbc", **base}]}))
+        {"id": "hydraulic-jump-case-5-sph-ci", "tag": "", **base},
+        {"id": "hydraulic-jump-case-5-sph-ci-tank-adami", "tag": "tank-adami", **base},
+        {"id": "hydraulic-jump-case-5-sph-ci-tank-dbc", "tag": "tank-dbc", **base}]}))
     run("hydraulic-jump-case-5-sph-ci")
     run("hydraulic-jump-case-5-sph-ci-tank-adami")
     cases = {c.key: c for c in collect(tmp_path).cases if c.scene == "hydraulic-jump" and c.preset == "case-5"}
