@@ -18,14 +18,16 @@ $(VENV)/.installed: pyproject.toml scripts/install_system_deps.sh scripts/instal
 	$(VENV)/bin/pip install --quiet -e '.[dev]'
 	touch $@
 
-# The test command of the README and of .ci/run. pytest's exit code 5 (no test
-# collected) is turned into a failure.
-# Then the ci matrix and its report (issue 5), also when pytest failed; the target fails
-# if either did.
+# The test command of the README and of .ci/run: the ci matrix and its report first
+# (issue 5; two runs at once, one core each, see CI_JOBS), then pytest, whose validation
+# tests judge those same runs (tests/ci_runs.py redoes only a missing or stale one).
+# pytest runs also when a ci run failed, and its exit code 5 (no test collected) is a
+# failure; the target fails if either did.
 test: setup
-	$(PY) -m pytest -q -rs --durations=15 tests; rc=$$?; \
-	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing"; rc=1; fi; \
-	$(MAKE) --no-print-directory ci || rc=1; exit $$rc
+	$(MAKE) --no-print-directory ci; rc=$$?; \
+	$(PY) -m pytest -q -rs --durations=15 tests; prc=$$?; \
+	if [ $$prc -eq 5 ]; then echo "pytest collected no tests: failing"; prc=1; fi; \
+	if [ $$rc -ne 0 ]; then echo "make ci failed (exit $$rc)"; exit 1; fi; exit $$prc
 
 # Unit tests only (seconds): skips the scene validation runs.
 test-fast: setup
@@ -38,12 +40,22 @@ test-fast: setup
 # bench` or MATRIX_JOBS=2. A failed run does not stop the others (-k); the table, the
 # report and the exit status (1: a run has no result, 3: a run is unstable) follow.
 MATRIX_JOBS ?= 1
-matrix_jobs = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(MATRIX_JOBS))
-# run_matrix(NAME[, command before the report[, allow-unstable]]): with allow-unstable an
-# unstable run (status 3) is an outcome, not a failure (the stability suite).
+# The ci matrix runs two at once, each on one core: an SPH run with one numba thread
+# (NUMBA_NUM_THREADS=1), interFoam as one process (the runs' n_procs is 1). On 2 cores
+# that halves the matrix's wall time -- at ci size a second SPH thread bought almost
+# nothing (spillway: 252 s wall with two threads, 188 s CPU with one) -- and every run's
+# wall time is that of its own core. CI_JOBS=1: one at a time, SPH with all threads.
+CI_JOBS ?= 2
+jobs_flag = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(1))
+# one numba thread per run when runs share the cores
+run_env = $(if $(filter-out 1,$(1)),NUMBA_NUM_THREADS=1,)
+# run_matrix(NAME[, command before the report[, allow-unstable[, jobs]]]): with
+# allow-unstable an unstable run (status 3) is an outcome, not a failure (the stability
+# suite); jobs (default MATRIX_JOBS) runs at once, each SPH run on one thread when > 1.
 define run_matrix
 	$(PY) -m benchmarks.matrix_make $(1) --out $(RESULTS)/$(1)
-	+$(MAKE) --no-print-directory -k $(matrix_jobs) -f $(RESULTS)/$(1)/.make/runs.mk \
+	+$(call run_env,$(or $(4),$(MATRIX_JOBS))) $(MAKE) --no-print-directory -k \
+	  $(call jobs_flag,$(or $(4),$(MATRIX_JOBS))) -f $(RESULTS)/$(1)/.make/runs.mk \
 	  SPILLBENCH=$(abspath $(SPILLBENCH)) PYTHON=$(abspath $(PY)); rc=$$?; \
 	$(PY) -m benchmarks.matrix_make table $(1) --out $(RESULTS)/$(1) >/dev/null || rc=1; \
 	$(2) \
@@ -53,9 +65,9 @@ define run_matrix
 endef
 
 # The main job: the reduced (ci) matrix, its table results/ci/matrix.md and the report
-# results/ci/report.html + report.md.
+# results/ci/report.html + report.md; CI_JOBS runs at once.
 ci: setup
-	$(call run_matrix,ci)
+	$(call run_matrix,ci,,,$(CI_JOBS))
 
 # The full matrix (all presets, all resolutions) and its report.
 bench: setup

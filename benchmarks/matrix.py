@@ -9,6 +9,10 @@
     end_time = 0.5           # optional
     dp = 0.0135              # optional: the spacing [m] instead of the resolution's
     tag = "alpha0.02"        # optional; needed when two runs share scene/preset/solver/resolution
+    variant = ""             # optional: the report case the run belongs to (default: its
+                             # tag, so a tagged run is a case of its own; "" puts an extra
+                             # resolution, e.g. a dp between two named ones, into the
+                             # untagged case and its error-against-run-time plot)
 
 and the runs the matrix is meant to hold but that cannot run yet (a scene not built, a
 feature a solver lacks), so that tables and the report show them as missing:
@@ -39,7 +43,7 @@ from geometry.series import atomic_write
 
 MATRIX_DIR = Path(__file__).parent / "matrices"
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
-_RUN_KEYS = {"scene", "preset", "solver", "resolution", "set", "end_time", "tag", "dp"}
+_RUN_KEYS = {"scene", "preset", "solver", "resolution", "set", "end_time", "tag", "dp", "variant"}
 _PLANNED_KEYS = {"scene", "preset", "solver", "solvers", "note"}
 
 
@@ -54,6 +58,12 @@ class MatrixRun:
     end_time: float | None
     dp: float | None = None  # overrides the resolution's spacing [m]
     tag: str = ""  # what tells this run from others of its scene/preset/solver/resolution
+    variant: str | None = None  # the report case it belongs to; None: the tag's
+
+    @property
+    def case_variant(self) -> str:
+        """The variant of its report case: the tag unless `variant` says otherwise."""
+        return self.tag if self.variant is None else self.variant
 
     def cli_args(self) -> list[str]:
         """``spillbench`` arguments of this run, less ``--out``."""
@@ -146,9 +156,12 @@ def _runs(fname: str, runs: list) -> list[MatrixRun]:
         dp = r.get("dp")
         if dp is not None and (isinstance(dp, bool) or not isinstance(dp, (int, float)) or not dp > 0):
             fail(f"{fname}: run[{i}].dp", dp, "a number > 0 [m] (the particle / cell spacing)")
+        variant = r.get("variant")
+        if variant is not None and not isinstance(variant, str):
+            fail(f"{fname}: run[{i}].variant", variant, "a string (the report case's tag; \"\": the untagged case)")
         out.append(MatrixRun(rid, scene.name, preset, r["solver"], r["resolution"], sets,
                              None if end_time is None else float(end_time),
-                             None if dp is None else float(dp), str(r.get("tag", ""))))
+                             None if dp is None else float(dp), str(r.get("tag", "")), variant))
     return out
 
 

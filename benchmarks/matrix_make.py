@@ -131,6 +131,7 @@ def generate(matrix: Matrix, out: Path, *, spillbench: str | None = None,
         write_if_changed(mk / f"{r.id}.spec", json.dumps(body, indent=2, sort_keys=True, default=str) + "\n")
     listing = {"name": matrix.name, "path": str(matrix.path),
                "runs": [{"id": r.id, "scene": r.scene, "preset": r.preset, "solver": r.solver, "tag": r.tag,
+                         "variant": r.case_variant,
                          "resolution": r.resolution, "sets": r.sets, "end_time": r.end_time}
                         for r in matrix.runs],
                "planned": [{"scene": p.scene, "preset": p.preset, "solver": p.solver, "note": p.note}

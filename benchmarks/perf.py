@@ -43,7 +43,7 @@ def _scaling_case(cells: int, steps: int) -> dict:
     from sph.neighbours import make_grid
     from sph.particles import allocate_state
     from sph.run import WALL_LAYERS, _bodies
-    from sph.step import ARRAY_ARGS, make_step
+    from sph.step import ARRAY_ARGS, dynamic_chunks, make_step
 
     scene = get_scene("dam-break")
     spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset="martin-moyce", sets={},
@@ -62,12 +62,13 @@ def _scaling_case(cells: int, steps: int) -> dict:
     args = [state[k] for k in ARRAY_ARGS]
     bodies = _bodies(geometry)
     n = state.n
-    tc = time.perf_counter()
-    t, s, n, status, _ = plan.advance(0.0, 1.0, 5, 0.0, 0, n, *args, *bodies)  # compile + warm up
-    compile_s = time.perf_counter() - tc
-    w0, c0 = time.perf_counter(), time.process_time()
-    t, s, n, status, _ = plan.advance(t, 1.0, steps, 0.0, 5, n, *args, *bodies)
-    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    with dynamic_chunks():  # as sph.run.simulate steps
+        tc = time.perf_counter()
+        t, s, n, status, _ = plan.advance(0.0, 1.0, 5, 0.0, 0, n, *args, *bodies)  # compile + warm up
+        compile_s = time.perf_counter() - tc
+        w0, c0 = time.perf_counter(), time.process_time()
+        t, s, n, status, _ = plan.advance(t, 1.0, steps, 0.0, 5, n, *args, *bodies)
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {"particles": int(state.n), "fluid": int(np.sum(parts.kind == 0)), "dp": dp, "steps": int(s),
             "force_evaluations_per_step": 2 if config.integrator.value == "symplectic" else 1,

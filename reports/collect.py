@@ -41,7 +41,15 @@ class Run:
 
     @property
     def resolution(self) -> str:
-        return self.summary.get("resolution", "?")
+        """The resolution's name, or ``dp <x> mm`` for a run whose spacing was given
+        (``--dp``, a matrix run's ``dp``) instead of the one its resolution names, so
+        that an extra spacing is a resolution of its own in tables, pairs and plots."""
+        name = self.summary.get("resolution", "?")
+        dp = self.summary.get("dp")
+        named = _named_dp(self.scene, name, self.params)
+        if isinstance(dp, (int, float)) and named and abs(dp / named - 1.0) > 1e-6:
+            return f"dp {dp * 1e3:.3g} mm"
+        return name
 
     @property
     def label(self) -> str:
@@ -86,7 +94,7 @@ class Case:
 
     scene: str
     preset: str
-    variant: str = ""  # the matrix run's tag (a variant of the preset: its own case)
+    variant: str = ""  # the matrix run's variant (its tag unless the matrix says otherwise)
     runs: list[Run] = field(default_factory=list)
     missing: list[Missing] = field(default_factory=list)
 
@@ -114,6 +122,15 @@ class Results:
     matrix: dict | None
     cases: list[Case]
     unreadable: list[tuple[str, str]]  # (folder, why)
+
+
+def _named_dp(scene: str, resolution: str, params: dict) -> float | None:
+    """The spacing the scene's resolution gives for these parameters (None: unknown)."""
+    sc = SCENES.get(scene)
+    try:
+        return float(sc.reference_length(params)) / sc.cells[resolution]
+    except (AttributeError, KeyError, TypeError, ValueError, ZeroDivisionError):
+        return None
 
 
 def _sort_key(run: Run):
@@ -153,7 +170,8 @@ def read_matrix(root: Path) -> dict | None:
     m = load(str(toml))
     return {"name": m.name, "path": str(m.path),
             "runs": [{"id": r.id, "scene": r.scene, "preset": r.preset, "solver": r.solver,
-                      "resolution": r.resolution, "tag": r.tag} for r in m.runs],
+                      "resolution": r.resolution, "tag": r.tag, "variant": r.case_variant}
+                     for r in m.runs],
             "planned": [{"scene": p.scene, "preset": p.preset, "solver": p.solver, "note": p.note}
                         for p in m.planned]}
 
@@ -163,7 +181,8 @@ def collect(root: Path) -> Results:
     runs, bad = read_runs(root)
     matrix = read_matrix(root)
     cases: dict[tuple[str, str, str], Case] = {}
-    tags = {m["id"]: m.get("tag", "") for m in (matrix or {}).get("runs", [])}
+    # the report case of each run: its variant (matrix.json of before variants: its tag)
+    tags = {m["id"]: m.get("variant", m.get("tag", "")) for m in (matrix or {}).get("runs", [])}
 
     def case(scene: str, preset: str | None, variant: str = "") -> Case:
         key = (scene, preset or "-", variant)

@@ -4,6 +4,7 @@ particle or cell count by each point, and a table of the same numbers. Drawn whe
 case has runs at two resolutions or more."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -30,7 +31,9 @@ def error_metrics(case: Case) -> list[str]:
 
 
 def points(case: Case, metric: str) -> dict[str, list[tuple]]:
-    """{solver: [(resolution, count, wall s, cpu s, |error|, tolerance, unit)]} in resolution order."""
+    """{solver: [(resolution, count, wall s, cpu s, |error|, tolerance, unit)]}, coarsest
+    first (by particle / cell count: a resolution given by its spacing sorts among the
+    named ones)."""
     out: dict[str, list[tuple]] = {}
     for r in case.runs:
         m = (r.summary.get("metrics") or {}).get(metric)
@@ -40,7 +43,8 @@ def points(case: Case, metric: str) -> dict[str, list[tuple]]:
             (r.resolution, r.count, r.summary.get("wall_time_s"), r.summary.get("cpu_time_s"),
              abs(float(m["error"])), m.get("tolerance"), m.get("unit", "")))
     for v in out.values():
-        v.sort(key=lambda p: RESOLUTIONS.index(p[0]) if p[0] in RESOLUTIONS else 99)
+        v.sort(key=lambda p: (p[1] if p[1] is not None else math.inf,
+                              RESOLUTIONS.index(p[0]) if p[0] in RESOLUTIONS else len(RESOLUTIONS)))
     return out
 
 

@@ -10,6 +10,18 @@ import math
 from dataclasses import dataclass, fields
 from enum import Enum
 
+#: numba ``parallel`` of the light O(n) passes: equation of state, integrators, cell
+#: assignment and reorder, time-step bound, SPS stress, outlet state, absorbing layer.
+#: Only the neighbour loops (interactions, Adami walls, Shepard filter, probes) run on
+#: threads. Threads wait passively (sph/__init__.py), and on this 2-core VM waking a
+#: sleeping worker costs 70-80 us per parallel region -- more than a light pass's whole
+#: work at ci size (the equation of state of the ci spillway's 7,626 particles: 6 us on
+#: one thread, 81 us on two) -- so about 20 light regions per step cost more than the
+#: second thread gave: the ci spillway and jump ran no faster on two threads than on one
+#: (2026-12-15: 44.3 vs 46.4 s and 44.9 vs 39.7 s for 0.8 s). Serial, each light pass is
+#: a few per cent of a step even at 160k particles.
+LIGHT_PARALLEL = False
+
 
 class Kernel(Enum):
     """Smoothing kernel (thesis eqs. 3.18-3.19)."""

@@ -14,7 +14,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from sph.config import SolverConfig
+from sph.config import LIGHT_PARALLEL, SolverConfig
 
 
 def tait_pressure(rho, rho0: float, c0: float, gamma: float = 7.0):
@@ -40,7 +40,7 @@ def make_eos(config: SolverConfig):
     inv_rho0 = 1.0 / rho0
     seven = gamma == 7.0
 
-    @numba.njit(parallel=True, fastmath=True, cache=False)
+    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True, cache=False)
     def eos(n, rho, press, p_rho2, cs, inv_rho):
         for i in numba.prange(n):
             r = rho[i]

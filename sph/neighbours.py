@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numba
+
+from sph.config import LIGHT_PARALLEL
 import numpy as np
 
 
@@ -81,7 +83,7 @@ def make_neighbour_functions(grid: Grid):
     period = grid.period_x
     periodic = period > 0.0
 
-    @numba.njit(parallel=True, fastmath=False)
+    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=False)
     def assign_cells(n, pos, cell):
         zrow = dim - 1
         for i in numba.prange(n):
@@ -194,7 +196,7 @@ def make_row_walk(grid: Grid):
     return 9 * nparts, neighbour_row3
 
 
-@numba.njit(parallel=True)
+@numba.njit(parallel=LIGHT_PARALLEL)
 def gather_rows(src, order, n, scratch):
     """scratch[:, i] = src[:, order[i]], then copied back into src (in-place reorder)."""
     m = src.shape[0]
@@ -207,7 +209,7 @@ def gather_rows(src, order, n, scratch):
             src[d, i] = scratch[d, i]
 
 
-@numba.njit(parallel=True)
+@numba.njit(parallel=LIGHT_PARALLEL)
 def gather_1d(src, order, n, scratch):
     """scratch[i] = src[order[i]], then copied back (in-place reorder of a 1D array)."""
     for i in numba.prange(n):

@@ -90,7 +90,7 @@ import numba
 import numpy as np
 
 from geometry.particles import lattice_points
-from sph.config import SolverConfig
+from sph.config import LIGHT_PARALLEL, SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 from sph.probes import kernel_marginal_table, marginal_at
@@ -257,7 +257,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     # kernel columns sum over the slice's width in 3D: depth = column / (rho0 width)
     inv_width = 1.0 / config.width if three else 1.0
 
-    @numba.njit(parallel=True, fastmath=True, boundscheck=False)
+    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True, boundscheck=False)
     def outlet_state(n, pos, vel, rho, kind, cell, start, outlets):
         x = pos[0]
         y = pos[1]  # z in 2D: read only in 3D
@@ -374,7 +374,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     sponge_length = config.outlet_sponge
     zrow = config.dim - 1  # the vertical row of pos / vel (segments lie in the x-z plane)
 
-    @numba.njit(parallel=True)
+    @numba.njit(parallel=LIGHT_PARALLEL)
     def absorb(n, pos, vel, kind, outlets, dt):
         """The absorbing layer of the module docstring ahead of every held outlet."""
         for b in range(outlets.shape[0]):

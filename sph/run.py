@@ -47,7 +47,7 @@ from sph.open_boundaries import (FAR, Inlet, Outlet, buffer_floor, buffer_partic
                                  from_geometry, spec_arrays)
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
-from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, make_step
+from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, dynamic_chunks, make_step
 
 
 WALL_LAYERS = 3  # DBC layers (Crespo et al. 2007): the wall is at least one support 2h deep
@@ -156,6 +156,13 @@ class _Progress:
 
 
 def simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions) -> SphResult:
+    """Run the scene to options.end_time (or until it goes unstable); the threaded loops
+    hand out their iterations in chunks (`sph.step.dynamic_chunks`)."""
+    with dynamic_chunks():
+        return _simulate(geometry, config, options)
+
+
+def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions) -> SphResult:
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
     out = Path(options.out_dir)

@@ -31,7 +31,7 @@ from functools import lru_cache
 
 import numba
 
-from sph.config import SolverConfig
+from sph.config import LIGHT_PARALLEL, SolverConfig
 
 #: Arrays that exist only when SPS is on: tau / rho^2 (xx, xz, zz) and grad v (4 terms).
 SPS_ARRAYS = ("tau", "grad_v")
@@ -50,7 +50,7 @@ def make_sps_stress(config: SolverConfig):
     if config.dim == 3:
         return _make_sps_stress3(smag, blin)
 
-    @numba.njit(parallel=True, fastmath=True)
+    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def sps_stress(n, grad_v, inv_rho, fluid, tau):
         for i in numba.prange(n):
             sxx = grad_v[0, i]
@@ -77,7 +77,7 @@ def sps_force_pair(mj, f, dx, dz, txx, txz, tzz):
 def _make_sps_stress3(smag: float, blin: float):
     """3D twin of the stress pass (eq. 3.29 with all six components)."""
 
-    @numba.njit(parallel=True, fastmath=True)
+    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def sps_stress3(n, grad_v, inv_rho, fluid, tau):
         for i in numba.prange(n):
             sxx = grad_v[0, i]

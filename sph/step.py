@@ -20,13 +20,14 @@ what was built, so tests can check that nothing unasked-for is there.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numba
 
 from sph.boundaries import body_velocities
-from sph.config import Integrator, SolverConfig, Wall
+from sph.config import Integrator, LIGHT_PARALLEL, SolverConfig, Wall
 from sph.eos import make_eos
 from sph.filters import make_shepard
 from sph.flow_count import make_flow_count
@@ -38,9 +39,28 @@ from sph.sps import make_sps_stress, sps_rows
 from sph.timestep import make_time_step
 from sph.walls import make_adami_walls
 
+#: Iterations per chunk of the threaded neighbour loops, handed to the threads as they
+#: come free (numba.set_parallel_chunksize: dynamic scheduling) instead of one equal
+#: share each. A worker that sleeps between loops (passive waiting, sph/__init__.py) wakes
+#: late; with equal shares the main thread then waits for it, with chunks it works on.
+#: The ci jump / spillway, 0.8 s, two threads, light passes serial: 22.4 / 23.6 s of
+#: stepping with equal shares, 17.2 / 19.3 s with chunks of 256, 15.9 / 19.8 s with 1024,
+#: against 24.9 / 31.3 s on one thread (2026-12-15, quiet 2-core VM).
+PARALLEL_CHUNK = 512
 OK = 0
 DT_COLLAPSE = 1
 ARRAYS_FULL = 2  # open boundaries need room for new particles: grow the arrays and call again
+
+
+@contextmanager
+def dynamic_chunks(size: int = PARALLEL_CHUNK):
+    """Within the block, threaded loops started from this thread take `size` iterations
+    at a time (see PARALLEL_CHUNK); the previous setting is restored after."""
+    old = numba.set_parallel_chunksize(size)
+    try:
+        yield
+    finally:
+        numba.set_parallel_chunksize(old)
 
 
 @dataclass(frozen=True)
@@ -110,7 +130,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     off_tau = off_m1 + (0 if symplectic else dim)
     n_tau = sps_rows(dim)[0]  # tau/rho^2 components: 3 (2D), 6 (3D)
 
-    @numba.njit(parallel=True, boundscheck=False)
+    @numba.njit(parallel=LIGHT_PARALLEL, boundscheck=False)
     def permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
                 scratch_rows, scratch_f8, scratch_i8, scratch_i16):
         """Apply the cell order to every carried array: one gather pass into the

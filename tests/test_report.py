@@ -191,3 +191,42 @@ def test_a_tagged_run_is_its_own_case(tmp_path):
     assert cases["hydraulic-jump-case-5-tank-adami"].title == "hydraulic-jump / case-5 (tank-adami)"
     dbc = cases["hydraulic-jump-case-5-tank-dbc"]
     assert not dbc.runs and [m.solver for m in dbc.missing] == ["sph"]
+
+
+def test_an_extra_spacing_joins_the_untagged_case_as_a_resolution_of_its_own(tmp_path):
+    """A matrix run with its own dp and ``variant = ""`` (the spillway at 4 particles
+    across d1, between ci and coarse) is one more resolution of the plain case, labelled
+    by its spacing, so the error-against-run-time plot and the SPH-OpenFOAM pairs get a
+    third point; a run at its resolution's own spacing keeps the resolution's name."""
+    import json
+
+    from benchmarks.matrix import load
+    from reports.collect import collect
+
+    toml = tmp_path / "m.toml"
+    toml.write_text('[[run]]\nscene = "spillway-chute"\nsolver = "sph"\nresolution = "ci"\n'
+                    'dp = 0.00677\ntag = "4-per-d1"\nvariant = ""\n\n'
+                    '[[run]]\nscene = "spillway-chute"\nsolver = "sph"\nresolution = "ci"\n'
+                    'tag = "other"\n')
+    runs = load(str(toml)).runs
+    assert [r.case_variant for r in runs] == ["", "other"]
+
+    out = tmp_path / "res"
+    params = {"hd": 0.095578, "head": 0.0, "crest_height": 0.22, "slope": 0.8,
+              "discharge_coefficient": 2.18, "end_time": 4.0, "window": 1.5}
+    for rid, dp in (("spillway-chute-vattenfall-sph-ci", 0.009025005839441944),
+                    ("spillway-chute-vattenfall-sph-ci-4-per-d1", 0.00677)):
+        (out / rid).mkdir(parents=True)
+        (out / rid / "summary.json").write_text(json.dumps(
+            {"scene": "spillway-chute", "preset": "vattenfall", "solver": "sph", "resolution": "ci",
+             "dp": dp, "stable": True, "metrics": {},
+             "parameters": {"scene_parameters": params}}))
+    base = {"scene": "spillway-chute", "preset": "vattenfall", "solver": "sph", "resolution": "ci"}
+    (out / ".make").mkdir()
+    (out / ".make" / "matrix.json").write_text(json.dumps({"name": "t", "planned": [], "runs": [
+        {"id": "spillway-chute-vattenfall-sph-ci", "tag": "", "variant": "", **base},
+        {"id": "spillway-chute-vattenfall-sph-ci-4-per-d1", "tag": "4-per-d1", "variant": "", **base}]}))
+    cases = {c.key: c for c in collect(out).cases if c.scene == "spillway-chute"}
+    assert "spillway-chute-vattenfall-4-per-d1" not in cases
+    plain = cases["spillway-chute-vattenfall"]
+    assert plain.resolutions() == ["ci", "dp 6.77 mm"]
