@@ -5,12 +5,13 @@ reservoir level held by a level inlet 3.5 Hd upstream of the crest, Adami walls 
 conforming layers along the crest and the chute, laminar + SPS, the tailwater held at
 the outlet; 4 s simulated, statistics over the last 1.5 s. Nothing is calibrated.
 
-Measured (2026-12-15): the level over the crest +2.6 % of the held head; the crest flow
--9.8 % of the WES rating q = 2.18 He^1.5 at the measured energy head (Q_toe -9.7 %, the
-same water), 0.8 % under interFoam's on the same geometry (staircase mesh; issue 4
-asks 3 %); the jump toe +2.5 % of the basin length from the momentum balance. The
-crest deficit shrinks with resolution (coarse, 5 particles across d1, 3 s: -4.7 %), so
-at ci the 5 % bound on the crest flow is a strict xfail with these figures.
+Measured (ci matrix of 2026-12-15): the level over the crest +0.9 % of the held head; the
+crest flow -7.0 % of the WES rating q = 2.18 He^1.5 at the measured energy head (Q_toe
+-7.5 %, the same water), 0.2 % under interFoam's on the same geometry (staircase mesh;
+issue 4 asks 3 %); the jump toe +3.6 % of the basin length from the momentum balance.
+The crest deficit shrinks with resolution (full matrix, same 4 s: d1 / 4 -5.5 %, coarse,
+5 particles across d1, -4.9 %), so at ci the 5 % bound on the crest flow is a strict
+xfail with these figures.
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ def test_crest_and_toe_carry_the_same_flow(chute):
 
 @pytest.mark.xfail(strict=True, reason=(
     "known failure (issue 4 stays open): at ci (3 particles across d1) the crest passes "
-    "9.8 % less than the WES rating at its measured head; 4.7 % less at coarse (5 across d1)"))
+    "7.0 % less than the WES rating at its measured head; 4.9 % less at coarse (5 across d1)"))
 def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
     m = chute["metrics"]["Q_crest"]
     assert abs(m["error"]) <= 0.05, f"Q_crest {m['error']:+.2%} of the rating"
@@ -58,8 +59,8 @@ def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
 @pytest.mark.openfoam
 def test_crest_flow_within_3_percent_of_openfoam_on_the_same_geometry(chute, openfoam):
     """Issue 4: the SPH crest flow against interFoam's (staircase mesh) at the same
-    resolution and settings. Measured 2026-12-15: SPH 0.0622, OpenFOAM 0.0627 m2/s
-    (-0.8 %); both under the WES rating (-9.8 %, -6.2 %)."""
+    resolution and settings. Measured 2026-12-15: SPH 0.0626, OpenFOAM 0.0627 m2/s
+    (-0.2 %); both under the WES rating (-7.0 %, -6.2 %)."""
     foam = ci_run("spillway-chute-vattenfall-openfoam-ci")[1]
     assert foam["stable"], foam["cause"]
     q_sph, q_foam = chute["metrics"]["Q_crest"]["value"], foam["metrics"]["Q_crest"]["value"]
