@@ -41,10 +41,11 @@ test-fast: setup
 # report and the exit status (1: a run has no result, 3: a run is unstable) follow.
 MATRIX_JOBS ?= 1
 # The ci matrix runs two at once, each on one core: an SPH run with one numba thread
-# (NUMBA_NUM_THREADS=1), interFoam as one process (the runs' n_procs is 1). On 2 cores
-# that halves the matrix's wall time -- at ci size a second SPH thread bought almost
-# nothing (spillway: 252 s wall with two threads, 188 s CPU with one) -- and every run's
-# wall time is that of its own core. CI_JOBS=1: one at a time, SPH with all threads.
+# (NUMBA_NUM_THREADS=1), interFoam as one process (the runs' n_procs is 1). That keeps
+# both cores busy -- one at a time, an interFoam run leaves one idle and a second SPH
+# thread gives about 1.5x at ci size, not 2x -- and every run's wall time is that of its
+# own core: 14 runs, 1708 s of runs in 15.5 min on 2026-12-15. CI_JOBS=1: one at a time,
+# SPH with all threads.
 CI_JOBS ?= 2
 jobs_flag = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(1))
 # one numba thread per run when runs share the cores
