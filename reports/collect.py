@@ -128,7 +128,7 @@ def _named_dp(scene: str, resolution: str, params: dict) -> float | None:
     """The spacing the scene's resolution gives for these parameters (None: unknown)."""
     sc = SCENES.get(scene)
     try:
-        return float(sc.reference_length(params)) / sc.cells[resolution]
+        return float(sc.resolution_dp(params, resolution))
     except (AttributeError, KeyError, TypeError, ValueError, ZeroDivisionError):
         return None
 
@@ -182,7 +182,7 @@ def collect(root: Path) -> Results:
     matrix = read_matrix(root)
     cases: dict[tuple[str, str, str], Case] = {}
     # the report case of each run: its variant (matrix.json of before variants: its tag)
-    tags = {m["id"]: m.get("variant", m.get("tag", "")) for m in (matrix or {}).get("runs", [])}
+    variants = {m["id"]: m.get("variant", m.get("tag", "")) for m in (matrix or {}).get("runs", [])}
 
     def case(scene: str, preset: str | None, variant: str = "") -> Case:
         key = (scene, preset or "-", variant)
@@ -191,13 +191,13 @@ def collect(root: Path) -> Results:
         return cases[key]
 
     for r in sorted(runs, key=_sort_key):
-        case(r.scene, r.preset, tags.get(r.rel, "")).runs.append(r)
+        case(r.scene, r.preset, variants.get(r.rel, "")).runs.append(r)
     have = {(r.scene, r.preset, r.solver, r.resolution) for r in runs}
     if matrix:
         for m in matrix.get("runs", []):
             if not (root / m["id"] / "summary.json").is_file():
                 why = "in the matrix, not run yet (or the run failed: see .make/" + m["id"] + ".log)"
-                case(m["scene"], m["preset"], tags[m["id"]]).missing.append(
+                case(m["scene"], m["preset"], variants[m["id"]]).missing.append(
                     Missing(m["scene"], m["preset"], m["solver"], m["resolution"], why))
         for p in matrix.get("planned", []):
             case(p["scene"], p.get("preset") or _default_preset(p["scene"])).missing.append(

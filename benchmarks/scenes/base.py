@@ -67,6 +67,10 @@ class Scene(ABC):
         """The length a resolution divides: dp = reference_length / cells[resolution]."""
         return self.reference_depth(p)
 
+    def resolution_dp(self, p: dict[str, Any], resolution: str) -> float:
+        """The spacing [m] a named resolution gives: reference_length / cells[resolution]."""
+        return self.reference_length(p) / self.cells[resolution]
+
     def solver_defaults(self, solver: str) -> dict[str, Any]:
         """The scene's own defaults for the solver's --set parameters (e.g. a jump's SPS
         viscosity); --set still overrides them."""
@@ -151,7 +155,7 @@ def resolve(scene: Scene, *, solver: str, solver_params: tuple[Param, ...], pres
                              {k: v for k, v in sets.items() if k in solver_names},
                              solver)
     if dp is None:
-        dp = scene.reference_length(params) / scene.cells[resolution]
+        dp = scene.resolution_dp(params, resolution)
     elif not (isinstance(dp, (int, float)) and np.isfinite(dp) and dp > 0):
         fail("--dp", dp, "a finite number > 0 [m]")
     elif dp > 0.25 * scene.reference_depth(params):
