@@ -120,7 +120,9 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
     res = run_case(geometry, cell_size=spec.dp * o.get("cell_factor", 1.0), end_time=spec.end_time,
                    output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],
                    max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress,
-                   style=o.get("mesh", "auto"))
+                   style=o.get("mesh", "auto"),
+                   settings={"outlet_sponge": o.get("outlet_sponge", 0.0),
+                             "turbulence": o.get("turbulence", "laminar")})
     rec = _base_record(spec)
     d = res.to_dict()
     rec.update({
@@ -131,7 +133,9 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
         "monitors": {"max_courant": d["max_courant"], **(d.get("monitors") or {})},
         "mesh": {"cell_size": d["cell_size"], "n_cells": d["n_cells"], "patch_faces": d["patch_faces"]},
         "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"],
-                            "mesh": o.get("mesh", "auto")},
+                            "mesh": o.get("mesh", "auto"),
+                            "outlet_sponge": o.get("outlet_sponge", 0.0),
+                            "turbulence": o.get("turbulence", "laminar")},
         "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],
                   "geometry": f"geometry/{geometry.scene}.msh"},
     })

@@ -3,8 +3,8 @@
 `case_files` returns every file of the case as a `CaseFile` (path relative to the case,
 entries, header class); `write_case` applies the caller's overrides (`extra`) and
 writes them through foamlib (`foam_cases.foamio`). Laminar two-phase flow
-(water/air, interFoam with MULES), the settings of OpenFOAM's own laminar damBreak
-tutorial, with:
+(water/air, interFoam with MULES; an LES option, below), the settings of OpenFOAM's
+own laminar damBreak tutorial, with:
 
 * only the patches the mesh has, each with the boundary conditions of its kind:
   walls no-slip (``noSlip``, ``fixedFluxPressure``, ``zeroGradient``), the atmosphere
@@ -35,12 +35,17 @@ tutorial, with:
   tailwater's pressure and is pushed back in: the level is held. alpha.water
   ``inletOutlet`` (water below d2, air above for backflow; zeroGradient outflow), U
   ``pressureInletOutletVelocity``;
+* laminar, or the Smagorinsky LES model with SPH's SPS constants
+  (`foam_cases.turbulence`; ``turbulence``), with its 0/nut;
 * initial velocities per water zone from ``parameters["derived"]["initial_velocity"]``
   (setFields ``volVectorFieldValue U``), at rest elsewhere;
 * the initial alpha.water from the WATER regions: setFields with one ``zoneToCell``
   per water cellZone (the mesh is conforming, so a cell is all water or all air);
 * a lifting gate (`foam_cases.gate`): ``system/topoSetDict`` with its row cellSets
   and ``constant/fvOptions`` with their penalization sinks, only when the scene has one;
+* an absorbing layer ahead of a held outlet (`foam_cases.sponge`, the sponge of
+  `geometry.sponge` that SPH has too): ``constant/fvOptions`` sinks on slabs of cells,
+  only when the scene holds a tailwater and ``outlet_sponge`` > 0;
 * flow sections (`foam_cases.sections`): their faceSets / faceZones in
   ``system/topoSetDict`` and a ``surfaceFieldValue`` of the phase flux per section in the
   controlDict, only when the scene has flow sections;
@@ -70,6 +75,10 @@ from foam_cases.mesh import FoamMesh, patch_face_centres
 from foam_cases.sections import SectionPlan
 from foam_cases.sections import function_objects as section_functions
 from foam_cases.sections import topo_set_actions as section_actions
+from foam_cases.sponge import SpongeSlab, sponge_slabs
+from foam_cases.sponge import fv_options as sponge_fv_options
+from foam_cases.sponge import topo_set_actions as sponge_actions
+from foam_cases.turbulence import TURBULENCE_MODELS, nut_entries, turbulence_properties
 
 ALPHA = "alpha.water"
 NON_ORTHOGONAL_LIMIT = 0.33
@@ -98,6 +107,8 @@ class CaseSettings:
     n_alpha_subcycles: int = 1
     initial_dt: float | None = None  # default: a tenth of `max_delta_t`
     write_precision: int = 10
+    outlet_sponge: float = 0.0  # absorbing layer ahead of a held outlet, in held depths
+    turbulence: str = "laminar"  # foam_cases.turbulence.TURBULENCE_MODELS
 
     def __post_init__(self) -> None:
         for name in ("end_time", "output_interval", "max_co", "gravity", "rho_water",
@@ -110,6 +121,11 @@ class CaseSettings:
                              f"end_time = {self.end_time!r}")
         if not (isinstance(self.n_procs, int) and self.n_procs >= 1):
             raise ValueError(f"n_procs must be an integer >= 1, got {self.n_procs!r}")
+        if not (isinstance(self.outlet_sponge, (int, float)) and math.isfinite(self.outlet_sponge)
+                and self.outlet_sponge >= 0):
+            raise ValueError(f"outlet_sponge must be a finite number >= 0, got {self.outlet_sponge!r}")
+        if self.turbulence not in TURBULENCE_MODELS:
+            raise ValueError(f"turbulence must be one of {TURBULENCE_MODELS}, got {self.turbulence!r}")
 
     @property
     def alpha_co(self) -> float:
@@ -508,21 +524,36 @@ def h_ref(geometry: SceneGeometry) -> CaseFile:
                     "uniformDimensionedScalarField")
 
 
-def turbulence_properties() -> CaseFile:
-    return CaseFile("constant/turbulenceProperties", {"simulationType": "laminar"})
+def turbulence_files(mesh: FoamMesh, s: CaseSettings) -> list[CaseFile]:
+    """constant/turbulenceProperties, and 0/nut for an LES model (`foam_cases.turbulence`)."""
+    files = [CaseFile("constant/turbulenceProperties", turbulence_properties(s.turbulence))]
+    if s.turbulence != "laminar":
+        files.append(CaseFile("0/nut", nut_entries(mesh.patch_kinds), "volScalarField"))
+    return files
 
 
 # ---------------------------------------------------------------- the whole case
 
 def topo_set_file(mesh: FoamMesh, gate: Gate | None = None,
-                  sections: SectionPlan | None = None) -> CaseFile | None:
-    """system/topoSetDict: the gate's row cellSets / cellZones (`foam_cases.gate`) and
-    the flow sections' faceSets / faceZones (`foam_cases.sections`); None when the
-    scene needs neither."""
+                  sections: SectionPlan | None = None,
+                  sponge: tuple[SpongeSlab, ...] = ()) -> CaseFile | None:
+    """system/topoSetDict: the gate's row cellSets / cellZones (`foam_cases.gate`), the
+    flow sections' faceSets / faceZones (`foam_cases.sections`) and the outlet sponge's
+    slabs (`foam_cases.sponge`); None when the scene needs none of them."""
     actions = list(topo_set_dict(gate, mesh.thickness)["actions"]) if gate is not None else []
     if sections is not None:
         actions += section_actions(sections, mesh.cell_size)
+    actions += sponge_actions(sponge, mesh.thickness)
     return CaseFile(TOPO_SET, {"actions": actions}) if actions else None
+
+
+def outlet_sponge(geometry: SceneGeometry, mesh: FoamMesh,
+                  s: CaseSettings) -> tuple[SpongeSlab, ...]:
+    """The sponge slabs ahead of the held outlet (`foam_cases.sponge`); () when the
+    scene holds no tailwater or `s.outlet_sponge` is 0."""
+    open_ = open_boundaries(geometry, mesh, s)
+    level = None if open_ is None else open_.outlet_level
+    return sponge_slabs(geometry, level, s.outlet_sponge, s.gravity, mesh.cell_size)
 
 
 def gate_files(gate: Gate, mesh: FoamMesh) -> list[CaseFile]:
@@ -533,10 +564,12 @@ def gate_files(gate: Gate, mesh: FoamMesh) -> list[CaseFile]:
 
 def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
                functions: Mapping[str, Any] = (), gate: Gate | None = None,
-               sections: SectionPlan | None = None) -> list[CaseFile]:
-    """Every dictionary and initial field of the case (not the mesh); with a `gate`
-    also its fvOptions, and with a gate or flow `sections` the topoSetDict
-    (`topo_set_file`) and, for the sections, their function objects in the controlDict."""
+               sections: SectionPlan | None = None,
+               sponge: tuple[SpongeSlab, ...] = ()) -> list[CaseFile]:
+    """Every dictionary and initial field of the case (not the mesh); with a `gate` or
+    a `sponge` (`outlet_sponge`) also their fvOptions, and with any of them or flow
+    `sections` the topoSetDict (`topo_set_file`) and, for the sections, their function
+    objects in the controlDict."""
     open_ = open_boundaries(geometry, mesh, settings)
     files = [
         control_dict(geometry, mesh, settings, sections),
@@ -549,16 +582,17 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
         transport_properties(settings),
         gravity(settings),
         h_ref(geometry),
-        turbulence_properties(),
+        *turbulence_files(mesh, settings),
         u_field(mesh, np.zeros(3), open_),
         p_rgh_field(mesh, 0.0, open_),
         alpha_field(mesh, 0.0, open_),
     ]
-    topo = topo_set_file(mesh, gate, sections)
+    topo = topo_set_file(mesh, gate, sections, sponge)
     if topo is not None:
         files.append(topo)
-    if gate is not None:
-        files.append(CaseFile(FV_OPTIONS, fv_options(gate)))
+    sources = {**(fv_options(gate) if gate is not None else {}), **sponge_fv_options(sponge)}
+    if sources:
+        files.append(CaseFile(FV_OPTIONS, sources))
     if settings.n_procs > 1:
         files.append(decompose_par_dict(settings.n_procs))
     return files
@@ -585,5 +619,5 @@ def write_case(case_dir: str | Path, files: list[CaseFile],
 
 
 __all__ = ["ALPHA", "CaseFile", "CaseSettings", "OpenBoundaries", "alpha_field", "case_files",
-           "gate_files", "open_boundaries", "u_field",
+           "gate_files", "open_boundaries", "outlet_sponge", "u_field",
            "p_rgh_field", "write_case"]

@@ -6,8 +6,9 @@ Steps (each logged in the case folder, ``out_dir/case``):
    gmshToFoam, patch types set;
 2. probe plan and function objects (`foam_cases.probes`), case dictionaries
    (`foam_cases.case`), provenance in ``case/spillbench.json``;
-3. with a lifting gate or flow sections, topoSet (the gate's row cellSets and
-   cellZones, `foam_cases.gate`; the sections' faceZones, `foam_cases.sections`);
+3. with a lifting gate, flow sections or an outlet sponge, topoSet (the gate's row
+   cellSets and cellZones, `foam_cases.gate`; the sections' faceZones,
+   `foam_cases.sections`; the sponge's slabs, `foam_cases.sponge`);
    setFields (initial alpha.water from the WATER regions), a hydrostatic initial
    p_rgh (`foam_cases.initial`), decomposePar when n_procs > 1;
 4. interFoam (serial, or ``mpirun -np N interFoam -parallel``) under watch
@@ -23,7 +24,7 @@ Steps (each logged in the case folder, ``out_dir/case``):
 Configuration errors (bad arguments, a scene feature the OpenFOAM case lacks, e.g. a
 moving solid other than a lifting gate) raise; anything that goes wrong while OpenFOAM
 runs -- a missing program, a failing utility, a crash or blow-up of the solver, gate
-fvOptions the solver did not build -- is returned as ``stable=False`` with a one-line
+or sponge fvOptions the solver did not build -- is returned as ``stable=False`` with a one-line
 `cause`.
 """
 from __future__ import annotations
@@ -43,7 +44,7 @@ import numpy as np
 from geometry.model import SceneGeometry
 from geometry.series import atomic_write
 from foam_cases.case import CaseSettings, alpha_field, case_files, h_ref_value, \
-    initial_velocities, open_boundaries, p_rgh_field, u_field, write_case
+    initial_velocities, open_boundaries, outlet_sponge, p_rgh_field, u_field, write_case
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
@@ -57,6 +58,8 @@ from foam_cases.probes import ProbePlan, collect_series, function_objects, line_
 from foam_cases.runner import FoamRunError, run_solver, run_utility
 from foam_cases.sections import SectionPlan, plan_sections, read_volumes
 from foam_cases.sections import check_topo_set_log as check_section_sets
+from foam_cases.monitor import topo_set_sizes
+from foam_cases.sponge import SpongeSlab
 
 RESULT_FILE = "foam_result.json"
 """`FoamResult.to_dict()` of the run, in out_dir."""
@@ -150,30 +153,41 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
     write_case(case, files, {k: v for k, v in (extra or {}).items() if k in paths})
 
 
-def make_sets(case: Path, gate: Gate | None, sections: SectionPlan) -> None:
+def make_sets(case: Path, gate: Gate | None, sections: SectionPlan,
+              sponge: tuple[SpongeSlab, ...] = ()) -> dict[str, int]:
     """topoSet (system/topoSetDict): the gate's row cellSets (`foam_cases.gate`), each
-    checked to hold one row of the gate's cells, and the flow sections' faceZones
-    (`foam_cases.sections`), each checked to hold its line's faces."""
+    checked to hold one row of the gate's cells, the flow sections' faceZones
+    (`foam_cases.sections`), each checked to hold its line's faces, and the sponge's
+    slabs (`foam_cases.sponge`), each checked to hold cells. Returns {slab: cells}."""
     log = run_utility(case, "topoSet")
     try:
         if gate is not None:
             check_topo_set_log(log, gate)
         check_section_sets(log, sections)
+        sizes = topo_set_sizes(log.read_text(errors="replace"), "cellSet")
+        empty = [sl.name for sl in sponge if not sizes.get(sl.name)]
+        if empty:
+            raise ValueError(f"topoSet: the sponge slab cellSet {empty[0]} holds no cell "
+                             f"(see {log})")
     except ValueError as exc:
         raise FoamRunError(str(exc), log) from None
+    return {sl.name: sizes[sl.name] for sl in sponge}
 
 
-def check_gate_applied(log: Path, gate: Gate) -> str:
-    """'' when the solver log shows every gate row's fvOption built on its cells, else
-    the cause (a gate that is silently not there would let the column go at t = 0)."""
+def check_sources_applied(log: Path, what: str, expected: Mapping[str, int]) -> str:
+    """'' when the solver log shows every fvOption of `expected` ({name: cells}) built
+    on its cells, else the cause (a gate that is silently not there would let the
+    column go at t = 0; a sponge that is not there would reflect the waves)."""
+    if not expected:
+        return ""
     try:
         found = applied_sources(log.read_text(errors="replace"))
     except OSError as exc:
-        return f"gate fvOptions: cannot read {log}: {exc}"
-    bad = [r.name for r in gate.rows if found.get(r.name) != gate.n_across]
+        return f"{what} fvOptions: cannot read {log}: {exc}"
+    bad = [name for name, n in expected.items() if found.get(name) != n]
     if bad:
-        return (f"gate fvOptions not applied as written: {len(bad)} of {len(gate.rows)} rows "
-                f"(first {bad[0]}: {found.get(bad[0])} cells, expected {gate.n_across}) in {log}")
+        return (f"{what} fvOptions not applied as written: {len(bad)} of {len(expected)} "
+                f"(first {bad[0]}: {found.get(bad[0])} cells, expected {expected[bad[0]]}) in {log}")
     return ""
 
 
@@ -258,7 +272,8 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
         plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
         sections = plan_sections(geometry, read_points(case), cell_size=cell_size,
                                  thickness=mesh.thickness) if plan.flows else SectionPlan()
-        files = case_files(geometry, mesh, s, function_objects(plan), gate, sections)
+        sponge = outlet_sponge(geometry, mesh, s)
+        files = case_files(geometry, mesh, s, function_objects(plan), gate, sections, sponge)
         write_case(case, files, extra)
         _write_json(case / "spillbench.json", {
             "scene": geometry.scene, "parameters": geometry.parameters,
@@ -267,8 +282,9 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
             "zones": {k: v.value for k, v in mesh.zones.items()},
             "probe_columns": plan.names, **sections.meta(), "versions": _versions(),
         })
-        if gate is not None or sections.sections:
-            make_sets(case, gate, sections)
+        sponge_cells = {}
+        if gate is not None or sections.sections or sponge:
+            sponge_cells = make_sets(case, gate, sections, sponge)
         run_utility(case, "setFields")
         initialise_pressure(case, geometry, mesh, s, extra)
         lines = find_line_cells(case, mesh, plan)
@@ -283,8 +299,11 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
                      dt_min=dt_min, timeout=timeout_s, progress=progress,
                      label=f"interFoam {geometry.scene}")
     cause = run.cause
-    if gate is not None and run.n_steps > 0:
-        cause = "; ".join(c for c in (cause, check_gate_applied(run.log_path, gate)) if c)
+    if run.n_steps > 0:
+        gate_cells = {r.name: gate.n_across for r in gate.rows} if gate is not None else {}
+        for what, expected in (("gate", gate_cells), ("sponge", sponge_cells)):
+            cause = "; ".join(c for c in (cause, check_sources_applied(run.log_path, what, expected))
+                              if c)
     t, columns = np.zeros(0), {}
     if plan.names:
         try:

@@ -54,17 +54,12 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
   the roller's WCSPH pressure runs a few hundred Pa above hydrostatic and pushes the
   column out.)
 
-Absorbing layer (``config.outlet_sponge`` > 0): a held level is a node of the surface
-elevation, so a surface wave that reaches it is reflected whole (measured on case 5 with
-the fluid-only SPS gradient: a standing pattern of wavelength ~0.4 m and depth standard
-deviation 0.02-0.04 m along the tailwater). Ahead of every held outlet, over a length
-L = outlet_sponge H, the velocity component along the segment (the vertical one for a
-vertical outlet) is damped each step, a sponge layer (Israeli & Orszag 1981, J. Comput.
-Phys. 41, 115-135) with a quadratic ramp,
+Absorbing layer (``config.outlet_sponge`` > 0): ahead of every held outlet, over a length
+L = outlet_sponge H, the velocity component along the segment is damped each step, the
+sponge layer of `geometry.sponge` (one definition for both solvers),
     v_t <- v_t exp(-beta r^2 dt),   r = 1 - s / L,   beta = SPONGE_RATE sqrt(g / H),
-s the distance upstream of the segment: waves lose their orbital motion on the way in
-(and on the way back), the mean flow through the outlet, normal to the segment, is not
-touched.
+s the distance upstream of the segment (a held level is a node of the surface elevation
+and reflects every wave that reaches it).
 
 Storage: particles are appended after the active ones and removed by moving them out of
 the grid (they sort past the active range at the next neighbour update). When the arrays
@@ -90,6 +85,7 @@ import numba
 import numpy as np
 
 from geometry.particles import lattice_points
+from geometry.sponge import SPONGE_RATE
 from sph.config import LIGHT_PARALLEL, SolverConfig
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
@@ -107,7 +103,6 @@ NO_LEVEL = -1.0e30
 P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, MEAN, MEAN_FIXED = range(14)
 N_COLUMNS = 14
 RELAX_WAVE_TIMES = 40.0  # MEAN relaxes over this many sqrt(H / g) of the held depth H
-SPONGE_RATE = 2.0  # beta of the absorbing layer at the segment, in sqrt(g / H)
 
 
 class OpenBoundaryError(ValueError):
