@@ -1,18 +1,27 @@
 """Cell-linked list with a counting sort, particles reordered by cell, periodic-ready.
 
-The domain box is cut into cells of side >= 2h (the kernel support) with one empty
-padding cell on every side, so a particle's neighbours lie in the 3 (2D) or 9 (3D)
-contiguous *rows* of cells around it: row = cells (ix-1 .. ix+1) at fixed (iz[, iy]).
-Particles are sorted by cell index ``c = ix + ncx (iz + ncz iy)`` every step, so each row
-is one contiguous range of particle indices ``[start[c-1], start[c+2])`` that a gather
-loop walks without indirection (DESIGN.md: contiguous loads vectorise).
+The domain box is cut into cells of side >= support / R (R = `Grid.reach` cells per
+kernel support 2h, `REACH` = 1 by default) with R empty padding cells on every side, so a
+particle's neighbours lie in the 2R + 1 (2D) or (2R + 1)^2 (3D) contiguous *rows* of
+cells around it: row = cells (ix-R .. ix+R) at fixed (iz[, iy]). Particles are sorted by
+cell index ``c = ix + ncx (iz + ncz iy)`` every step, so each row is one contiguous range
+of particle indices ``[start[c-R], start[c+R+1])`` that a gather loop walks without
+indirection (DESIGN.md: contiguous loads vectorise).
+
+Why R = 1: a gather loop evaluates every pair in the (2R + 1) cells of side 2h / R
+around a particle, (2R + 1)^2 (4 h^2 / R^2) = 36 h^2 for R = 1 and 25 h^2 for R = 2 in
+2D, of which the support disc pi 4 h^2 = 12.6 h^2 holds the neighbours: R = 2 evaluates
+31 % fewer pairs, but in 5 rows of ~10 particles instead of 3 of ~24 (h = sqrt(2) dp).
+Measured on the DualSPHysics example (dp 0.02, 6,518 particles, Verlet, one thread,
+2026-12-15, best of 4 x 200 steps, both grids in one process): R = 2 took 1.08 times
+as long as R = 1; the shorter rows vectorise worse than the saved pairs gain.
 
 Particles outside the box get the sentinel cell ``ncells`` and sort to the end: the
 active count is ``start[ncells]``; the caller treats the rest as escaped.
 
 Periodic in x (thesis 3.7.2): the real cells span exactly the period, positions are
 wrapped into it, and a row at the left or right end continues on the other side with the
-coordinate shifted by one period (see `row_ranges`).
+coordinate shifted by one period (see `row_part`).
 """
 from __future__ import annotations
 
@@ -26,33 +35,43 @@ from sph.config import LIGHT_PARALLEL
 import numpy as np
 
 
+REACH = 1
+"""Cells per kernel support (the module docstring: R = 2 measured slower in 2D)."""
+
+
 @dataclass(frozen=True)
 class Grid:
-    """Cell grid: origin (padding cell excluded), cell size, counts including padding."""
+    """Cell grid: origin (padding cells excluded), cell size, counts including padding;
+    `reach` cells per kernel support, and as many padding cells on every side."""
 
     dim: int
     origin: tuple[float, ...]  # (x0, z0) or (x0, y0, z0): lower corner of the real cells
     cell: float
-    shape: tuple[int, ...]  # (ncx, ncz) or (ncx, ncy, ncz), each with 2 padding cells
+    shape: tuple[int, ...]  # (ncx, ncz) or (ncx, ncy, ncz), each with 2 reach padding cells
     period_x: float = 0.0
+    reach: int = 1
 
     @property
     def ncells(self) -> int:
         return int(np.prod(self.shape))
 
 
-def make_grid(dim: int, lower, upper, support: float, period_x: float = 0.0) -> Grid:
+def make_grid(dim: int, lower, upper, support: float, period_x: float = 0.0,
+              reach: int = REACH) -> Grid:
     """A grid over the box [lower, upper] (per axis, ordered as the position rows).
 
-    Cells are cubes of side >= support. When periodic in x the side is period / n with
-    n = floor(period / support) >= 3, so the real x cells span exactly one period.
+    Cells are cubes of side >= support / reach. When periodic in x the side is
+    period / n with n = floor(reach period / support) >= 3 reach (the period at least 3
+    kernel supports), so the real x cells span exactly one period.
     """
+    if not (isinstance(reach, int) and reach >= 1):
+        raise ValueError(f"reach must be an integer >= 1, got {reach!r}")
     lower = tuple(float(v) for v in lower)
     upper = tuple(float(v) for v in upper)
-    cell = float(support)
+    cell = float(support) / reach
     if period_x > 0.0:
-        n = int(math.floor(period_x / support))
-        if n < 3:
+        n = int(math.floor(reach * period_x / support))
+        if n < 3 * reach:
             raise ValueError(
                 f"periodic_x={period_x!r} is not allowed: the period must be at least "
                 f"3 kernel supports ({3 * support:.4g} m)"
@@ -60,8 +79,9 @@ def make_grid(dim: int, lower, upper, support: float, period_x: float = 0.0) -> 
         cell = period_x / n
         upper = (lower[0] + period_x,) + upper[1:]
     counts = [max(int(math.ceil((upper[a] - lower[a]) / cell - 1e-9)), 1) for a in range(dim)]
-    shape = tuple(n + 2 for n in counts)
-    return Grid(dim=dim, origin=lower, cell=cell, shape=shape, period_x=float(period_x))
+    shape = tuple(n + 2 * reach for n in counts)
+    return Grid(dim=dim, origin=lower, cell=cell, shape=shape, period_x=float(period_x),
+                reach=reach)
 
 
 @lru_cache(maxsize=None)
@@ -82,6 +102,8 @@ def make_neighbour_functions(grid: Grid):
     y0 = grid.origin[1] if dim == 3 else 0.0
     period = grid.period_x
     periodic = period > 0.0
+    k = grid.reach
+    nreal = ncx - 2 * k  # real columns k .. ncx - k - 1
 
     @numba.njit(parallel=LIGHT_PARALLEL, fastmath=False)
     def assign_cells(n, pos, cell):
@@ -101,13 +123,13 @@ def make_neighbour_functions(grid: Grid):
             fy = 0.0
             if dim == 3:
                 fy = (pos[1, i] - y0) * inv_cell
-            ok = (fx >= 0.0) and (fx < ncx - 2) and (fz >= 0.0) and (fz < ncz - 2)
+            ok = (fx >= 0.0) and (fx < ncx - 2 * k) and (fz >= 0.0) and (fz < ncz - 2 * k)
             if dim == 3:
-                ok = ok and (fy >= 0.0) and (fy < ncy - 2)
+                ok = ok and (fy >= 0.0) and (fy < ncy - 2 * k)
             if ok:
-                ix = int(fx) + 1
-                iz = int(fz) + 1
-                iy = int(fy) + 1 if dim == 3 else 0
+                ix = int(fx) + k
+                iz = int(fz) + k
+                iy = int(fy) + k if dim == 3 else 0
                 cell[i] = ix + ncx * (iz + ncz * iy)
             else:
                 cell[i] = ncells
@@ -131,27 +153,28 @@ def make_neighbour_functions(grid: Grid):
     def row_part(start, base, ix, part):
         """Index range [lo, hi) and x shift of part `part` (0 or 1) of a neighbour row.
 
-        `base` is the cell of the row in the particle's column `ix`. Non-periodic: part 0
-        is cells base-1 .. base+1, part 1 is empty. Periodic x: in the first (last) real
-        column the row's far cell is the last (first) real column, whose particles
-        appear shifted by one period: x_j - period (x_j + period).
+        `base` is the cell of the row in the particle's column `ix`; the row is columns
+        ix-k .. ix+k (k = reach). Non-periodic: part 0 is all of it, part 1 is empty.
+        Periodic x: part 0 is the row's real columns; where the row runs past the first
+        (last) real column, part 1 is the columns it continues into at the other end,
+        whose particles appear shifted by one period: x_j - period (x_j + period).
         """
         if not periodic:
             if part == 0:
-                return start[base - 1], start[base + 2], 0.0
+                return start[base - k], start[base + k + 1], 0.0
             return 0, 0, 0.0
-        if ix == 1:
-            if part == 0:
-                return start[base], start[base + 2], 0.0
-            far = base + (ncx - 3)
-            return start[far], start[far + 1], -period
-        if ix == ncx - 2:
-            if part == 0:
-                return start[base - 1], start[base + 1], 0.0
-            far = base - (ncx - 3)
-            return start[far], start[far + 1], period
+        lo_col = ix - k
+        hi_col = ix + k
         if part == 0:
-            return start[base - 1], start[base + 2], 0.0
+            a = max(lo_col, k)
+            b = min(hi_col, ncx - k - 1)
+            return start[base + (a - ix)], start[base + (b - ix) + 1], 0.0
+        if lo_col < k:  # the row's left end wraps to the last real columns
+            a = lo_col + nreal
+            return start[base + (a - ix)], start[base + (ncx - k - 1 - ix) + 1], -period
+        if hi_col > ncx - k - 1:  # the right end wraps to the first real columns
+            b = hi_col - nreal
+            return start[base + (k - ix)], start[base + (b - ix) + 1], period
         return 0, 0, 0.0
 
     return assign_cells, counting_sort, row_part
@@ -166,22 +189,25 @@ def make_row_walk(grid: Grid):
             lo, hi, sh = neighbour_row(start, c, ix, row)
             for j in range(lo, hi): ...   # neighbour x is x[j] + sh
 
-    i.e. the 3 (2D) rows of cells around it, each in 1 part, or 2 when periodic in x
-    (the far part shifted by one period, see `row_part`). One walk for every loop.
+    i.e. the 2k + 1 (2D, k = reach) rows of cells around it, each in 1 part, or 2 when
+    periodic in x (the far part shifted by one period, see `row_part`). One walk for
+    every loop.
 
-    3D: the 9 rows (iz - 1 .. iz + 1) x (iy - 1 .. iy + 1); with the cell index
+    3D: the (2k + 1)^2 rows (iz - k .. iz + k) x (iy - k .. iy + k); with the cell index
     c = ix + ncx (iz + ncz iy) row (rz, ry) starts ncx rz + ncx ncz ry cells from c."""
     row_part = make_neighbour_functions(grid)[2]
     ncx = grid.shape[0]
     nparts = 2 if grid.period_x > 0.0 else 1
+    k = grid.reach
+    span = 2 * k + 1
     if grid.dim == 2:
 
         @numba.njit(inline="always")
         def neighbour_row(start, c, ix, row):
             r = row // nparts
-            return row_part(start, c + (r - 1) * ncx, ix, row - r * nparts)
+            return row_part(start, c + (r - k) * ncx, ix, row - r * nparts)
 
-        return 3 * nparts, neighbour_row
+        return span * nparts, neighbour_row
 
     ncz = grid.shape[-1]
     plane = ncx * ncz
@@ -189,11 +215,11 @@ def make_row_walk(grid: Grid):
     @numba.njit(inline="always")
     def neighbour_row3(start, c, ix, row):
         r = row // nparts
-        rz = r % 3
-        ry = r // 3
-        return row_part(start, c + (rz - 1) * ncx + (ry - 1) * plane, ix, row - r * nparts)
+        rz = r % span
+        ry = r // span
+        return row_part(start, c + (rz - k) * ncx + (ry - k) * plane, ix, row - r * nparts)
 
-    return 9 * nparts, neighbour_row3
+    return span * span * nparts, neighbour_row3
 
 
 @numba.njit(parallel=LIGHT_PARALLEL)

@@ -45,15 +45,15 @@ from sph.neighbours import Grid
 
 
 @numba.njit(inline="always")
-def wrap_column(jx, ncx, period):
+def wrap_column(jx, ncx, period, pad):
     """Cell column jx of a neighbour walk and the x shift of its particles: with a
-    periodic x axis the padding columns 0 and ncx-1 stand for the last and first real
-    columns, whose particles appear one period away."""
+    periodic x axis the `pad` padding columns at either end stand for the last and
+    first real columns, whose particles appear one period away."""
     if period > 0.0:
-        if jx == 0:
-            return ncx - 2, -period
-        if jx == ncx - 1:
-            return 1, period
+        if jx < pad:
+            return jx + ncx - 2 * pad, -period
+        if jx > ncx - 1 - pad:
+            return jx - (ncx - 2 * pad), period
     return jx, 0.0
 
 
@@ -66,12 +66,13 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
     x0, z0 = grid.origin[0], grid.origin[-1]
     inv_cell = 1.0 / grid.cell
     period = grid.period_x
+    pad = grid.reach
     three = config.dim == 3
     zr = config.dim - 1
     # 3D: the sensors sit on the centreline of the slice
     py = 0.5 * config.width
-    iy = int(np.floor((py - grid.origin[1]) * inv_cell)) + 1 if three else 0
-    oys = (-1, 0, 1) if three else (0,)
+    iy = int(np.floor((py - grid.origin[1]) * inv_cell)) + pad if three else 0
+    oy_lo, oy_hi = (-pad, pad) if three else (0, 0)
 
     @numba.njit(parallel=True, fastmath=True)
     def interp(points, pos, mass, rho, press, fluid, start):
@@ -80,17 +81,17 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
         for k in numba.prange(m):
             px = points[0, k]
             pz = points[1, k]
-            ix = int(np.floor((px - x0) * inv_cell)) + 1
-            iz = int(np.floor((pz - z0) * inv_cell)) + 1
-            if ix < 1 or ix > ncx - 2 or iz < 1 or iz > ncz - 2:
+            ix = int(np.floor((px - x0) * inv_cell)) + pad
+            iz = int(np.floor((pz - z0) * inv_cell)) + pad
+            if ix < pad or ix > ncx - 1 - pad or iz < pad or iz > ncz - 1 - pad:
                 continue
             s_rho = 0.0
             s_v = 0.0
             s_p = 0.0
-            for oy in oys:
-                for oz in range(-1, 2):
-                    for ox in range(-1, 2):
-                        jx, sh = wrap_column(ix + ox, ncx, period)
+            for oy in range(oy_lo, oy_hi + 1):
+                for oz in range(-pad, pad + 1):
+                    for ox in range(-pad, pad + 1):
+                        jx, sh = wrap_column(ix + ox, ncx, period, pad)
                         c = jx + ncx * (iz + oz + ncz * (iy + oy))
                         for j in range(start[c], start[c + 1]):
                             dx = px - (pos[0, j] + sh)
@@ -168,8 +169,9 @@ def make_column_integral(config: SolverConfig, grid: Grid):
     ncx, ncz = grid.shape[0], grid.shape[-1]
     x0, z0 = grid.origin[0], grid.origin[-1]
     zr = config.dim - 1
+    pad = grid.reach
     # 3D: the whole width of the grid (every y cell row); 2D: the one row iy = 0
-    iy_lo, iy_hi = (1, grid.shape[1] - 2) if config.dim == 3 else (0, 0)
+    iy_lo, iy_hi = (pad, grid.shape[1] - 1 - pad) if config.dim == 3 else (0, 0)
     inv_cell = 1.0 / grid.cell
     period = grid.period_x
 
@@ -179,15 +181,15 @@ def make_column_integral(config: SolverConfig, grid: Grid):
         out = np.zeros(m)
         for k in numba.prange(m):
             px = xs[k]
-            ix = int(np.floor((px - x0) * inv_cell)) + 1
-            if ix < 1 or ix > ncx - 2:
+            ix = int(np.floor((px - x0) * inv_cell)) + pad
+            if ix < pad or ix > ncx - 1 - pad:
                 continue
-            iz0 = max(int(np.floor((zlo[k] - z0) * inv_cell)) + 1, 1)
-            iz1 = min(int(np.floor((zhi[k] - z0) * inv_cell)) + 1, ncz - 2)
+            iz0 = max(int(np.floor((zlo[k] - z0) * inv_cell)) + pad, pad)
+            iz1 = min(int(np.floor((zhi[k] - z0) * inv_cell)) + pad, ncz - 1 - pad)
             acc = 0.0
             for iy in range(iy_lo, iy_hi + 1):
-                for ox in range(-1, 2):
-                    jx, sh = wrap_column(ix + ox, ncx, period)
+                for ox in range(-pad, pad + 1):
+                    jx, sh = wrap_column(ix + ox, ncx, period, pad)
                     for iz in range(iz0, iz1 + 1):
                         c = jx + ncx * (iz + ncz * iy)
                         for j in range(start[c], start[c + 1]):

@@ -2,7 +2,8 @@
 
 The pairs within the support radius found by walking the cell-linked list (assign_cells,
 counting_sort, row_part, as the gather loops of sph.interactions do) must be exactly the
-pairs of `brute_force_pairs`, with and without periodic x, for random clouds that include
+pairs of `brute_force_pairs`, with and without periodic x, with one or two cells per
+kernel support (`Grid.reach`: rows of 3 or 5 cells), for random clouds that include
 particles outside the grid (those get the sentinel cell ``ncells``, sort to the end and
 are not part of the search: the active count is ``start[ncells]``).
 """
@@ -42,7 +43,7 @@ def _expected_active(grid, pos):
     if grid.period_x > 0.0:
         x = np.where(x < x0, x + grid.period_x, np.where(x >= x0 + grid.period_x,
                                                          x - grid.period_x, x))
-    nx, nz = grid.shape[0] - 2, grid.shape[1] - 2
+    nx, nz = grid.shape[0] - 2 * grid.reach, grid.shape[1] - 2 * grid.reach
     fx = (x - x0) / grid.cell
     fz = (pos[1] - z0) / grid.cell
     ok = (fx >= 0) & (fx < nx) & (fz >= 0) & (fz < nz)
@@ -68,11 +69,12 @@ def _cell_list_pairs(grid, pos):
     nparts = 2 if grid.period_x > 0.0 else 1
     r2max = SUPPORT * SUPPORT
     directed = []
+    k = grid.reach
     for i in range(n_active):
         c = int(cs[i])
         ix = c % ncx
-        for r in range(3):
-            base = c + (r - 1) * ncx
+        for r in range(2 * k + 1):
+            base = c + (r - k) * ncx
             for part in range(nparts):
                 lo, hi, sh = row_part(start, base, ix, part)
                 if hi <= lo:
@@ -92,12 +94,13 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("reach", [1, 2])
 @pytest.mark.parametrize("period, seed", CASES)
-def test_cell_list_pairs_equal_brute_force(period, seed):
+def test_cell_list_pairs_equal_brute_force(period, seed, reach):
     rng = np.random.default_rng(seed)
     upper = (LOWER[0] + period, UPPER[1]) if period else UPPER
-    grid = make_grid(2, LOWER, upper, SUPPORT, period_x=period)
-    assert grid.cell >= SUPPORT
+    grid = make_grid(2, LOWER, upper, SUPPORT, period_x=period, reach=reach)
+    assert grid.reach == reach and grid.cell * reach >= SUPPORT - 1e-12
     n_in = 500 if period != 0.35 else 200
     # beyond the box in x: periodic clouds wrap those within one period back in
     span_x = 0.5 * period if period else 0.3
@@ -133,9 +136,10 @@ def test_cell_list_pairs_equal_brute_force(period, seed):
         assert seam
 
 
-def test_counting_sort_orders_by_cell_stably():
+@pytest.mark.parametrize("reach", [1, 2])
+def test_counting_sort_orders_by_cell_stably(reach):
     rng = np.random.default_rng(7)
-    grid = make_grid(2, LOWER, UPPER, SUPPORT)
+    grid = make_grid(2, LOWER, UPPER, SUPPORT, reach=reach)
     pos = _cloud(rng, 300, LOWER, UPPER, n_out_x=20, n_out_z=10, span_x=0.3)
     assign_cells, counting_sort, _ = make_neighbour_functions(grid)
     n = pos.shape[1]
@@ -155,15 +159,15 @@ def test_counting_sort_orders_by_cell_stably():
     assert start[0] == 0 and start[grid.ncells + 1] == n
     counts = np.bincount(cell, minlength=grid.ncells + 1)
     assert np.array_equal(np.diff(start), counts)
-    # cell index = ix + ncx iz with ix, iz counted from the padding cell
+    # cell index = ix + ncx iz with ix, iz counted from the first padding cell
     ncx = grid.shape[0]
-    ix = (np.floor((pos[0] - grid.origin[0]) / grid.cell)).astype(int) + 1
-    iz = (np.floor((pos[1] - grid.origin[1]) / grid.cell)).astype(int) + 1
+    ix = (np.floor((pos[0] - grid.origin[0]) / grid.cell)).astype(int) + reach
+    iz = (np.floor((pos[1] - grid.origin[1]) / grid.cell)).astype(int) + reach
     inside = cell < grid.ncells
     assert np.array_equal(cell[inside], (ix + ncx * iz)[inside])
     # padding cells stay empty
     pad = np.zeros(grid.shape, bool)  # indexed [ix, iz]
-    pad[0, :] = pad[-1, :] = pad[:, 0] = pad[:, -1] = True
+    pad[:reach, :] = pad[-reach:, :] = pad[:, :reach] = pad[:, -reach:] = True
     pad_cells = np.array([i + ncx * k for i in range(grid.shape[0])
                           for k in range(grid.shape[1]) if pad[i, k]])
     assert np.all(counts[pad_cells] == 0)
@@ -181,11 +185,19 @@ def test_counting_sort_orders_by_cell_stably():
 
 
 def test_grid_shapes():
-    g = make_grid(2, (0.0, 0.0), (1.0, 0.55), 0.1)
+    g = make_grid(2, (0.0, 0.0), (1.0, 0.55), 0.1, reach=1)
     assert g.cell == 0.1 and g.shape == (12, 8)  # 10 x 6 real cells + padding
     assert g.ncells == 96
-    p = make_grid(2, (0.0, 0.0), (5.0, 0.5), 0.3, period_x=1.0)
+    p = make_grid(2, (0.0, 0.0), (5.0, 0.5), 0.3, period_x=1.0, reach=1)
     assert p.shape[0] == 3 + 2 and p.cell == pytest.approx(1.0 / 3.0)
     assert p.cell >= 0.3
-    with pytest.raises(ValueError, match="periodic_x"):
-        make_grid(2, (0.0, 0.0), (1.0, 0.5), 0.4, period_x=1.0)  # only 2 supports
+    # two cells per support: half the side, two padding cells a side
+    g2 = make_grid(2, (0.0, 0.0), (1.0, 0.55), 0.1, reach=2)
+    assert g2.reach == 2 and g2.cell == 0.05 and g2.shape == (20 + 4, 11 + 4)
+    p2 = make_grid(2, (0.0, 0.0), (5.0, 0.5), 0.3, period_x=1.0, reach=2)
+    assert p2.shape[0] == 6 + 4 and p2.cell == pytest.approx(1.0 / 6.0)
+    for reach in (1, 2):
+        with pytest.raises(ValueError, match="periodic_x"):
+            make_grid(2, (0.0, 0.0), (1.0, 0.5), 0.4, period_x=1.0, reach=reach)  # 2 supports
+    with pytest.raises(ValueError, match="reach"):
+        make_grid(2, (0.0, 0.0), (1.0, 0.5), 0.1, reach=0)

@@ -24,7 +24,10 @@ def test_marginal_integrates_to_one(kernel):
     assert table[-1] == 0.0 and np.all(np.diff(table) <= 1e-12)  # decreasing to 0 at 2h
 
 
-def test_tank_depth_and_pressure_at_rest():
+@pytest.mark.parametrize("reach", [1, 2])
+def test_tank_depth_and_pressure_at_rest(reach):
+    """Gauges and a pressure sensor in a tank at rest, on grids of 1 and 2 cells per
+    kernel support (`sph.neighbours.Grid.reach`: the probes walk 3 or 5 cell columns)."""
     depth, dp = 0.3, 0.01
     geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth,
                             gauges=[("mid", 0.25), ("wall", 0.0)], pressure_sensors=[("p", 0.25, 0.1)])
@@ -32,7 +35,7 @@ def test_tank_depth_and_pressure_at_rest():
     parts = sample_particles(geo, dp)
     m = 4 * dp + c.support
     x0, z0, x1, z1 = geo.bbox
-    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0)
+    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0, reach=reach)
     rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
     state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
     plan = make_step(c, grid)
