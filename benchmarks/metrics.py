@@ -200,45 +200,6 @@ def front_position(x_stations, depth_profile, threshold: float):
     return float(front[0]) if single else front
 
 
-def body_front_position(x_stations, depth_profile, threshold: float, x_from: float):
-    """Front of the water body that reaches back to `x_from` [m] (e.g. a gate).
-
-    The companion of `front_position` for a breaking bore: at each time, the first
-    station k at or downstream of x_from with ``depth_k < threshold`` (the "first dry"
-    station) ends the body; the front lies between x_{k-1} and x_k where the linear
-    interpolant of the depth crosses the threshold. Water ahead of a dry gap (the jet
-    of a plunging bore landing ahead of it, spray) does not count, where
-    `front_position` counts it. NaN if the first station at or past x_from is already
-    dry (no body), x_{n-1} if no station past it is dry. Shapes as `front_position`.
-    """
-    if not threshold > 0.0:
-        raise ValueError(f"body_front_position: threshold must be > 0 [m], got {threshold!r}")
-    x = _increasing("x_stations", x_stations)
-    d = np.asarray(depth_profile, dtype=float)
-    single = d.ndim == 1
-    d2 = np.atleast_2d(d)
-    if d2.ndim != 2 or d2.shape[1] != x.size:
-        raise ValueError(
-            f"depth_profile must have shape (n_stations,) or (n_times, n_stations) with "
-            f"n_stations = {x.size}, got {d.shape}"
-        )
-    k0 = int(np.searchsorted(x, x_from))
-    front = np.full(d2.shape[0], np.nan)
-    if k0 < x.size:
-        dry = ~(d2[:, k0:] >= threshold)  # NaN counts as dry
-        any_dry = dry.any(axis=1)
-        k = k0 + np.argmax(dry, axis=1)  # first dry station at or past x_from
-        front[~any_dry] = x[-1]
-        inner = any_dry & (k > k0)
-        rows = np.nonzero(inner)[0]
-        kk = k[inner]
-        dk0, dk1 = d2[rows, kk - 1], d2[rows, kk]
-        dk1 = np.where(np.isnan(dk1), 0.0, dk1)
-        frac = (threshold - dk0) / (dk1 - dk0)  # dk0 >= thr > dk1
-        front[rows] = x[kk - 1] + frac * (x[kk] - x[kk - 1])
-    return float(front[0]) if single else front
-
-
 def bore_speed(t, x_front, t0: float, t1: float) -> float:
     """Speed of a front or bore [m/s]: least-squares slope of x_front(t) on [t0, t1].
 

@@ -150,9 +150,8 @@ def test_case5_continuity_between_the_flow_sections(case5):
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
     "measured at ci: d2 -6.3 % (2026-12-13) and -5.9 % (2026-12-15) of the experiment's "
-    "0.187 m without the outlet sponge, -12.8 % with it (2026-12-15; toe 1.69 -> 1.59 m): "
-    "the tailwater sloshes by 3-5 cm (std) at the gauge, so a 2.5 s mean there is worth "
-    "about +-2 cm, and the jump has not settled in the ci window"))
+    "0.187 m, the toe at 1.76 / 1.69 m (+17 / +13 %), moving downstream at 5 s: the jump "
+    "has not settled in the ci window"))
 def test_case5_tailwater_within_the_ci_tolerance(case5):
     m = case5["metrics"]["d2"]
     assert abs(m["error"]) <= 0.05, m

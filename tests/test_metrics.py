@@ -24,24 +24,6 @@ def test_front_position_synthetic_profile():
         m.front_position(x, d, 0.0)
 
 
-def test_body_front_ignores_water_ahead_of_a_dry_gap():
-    """A bore from the gate (x <= 0.4) and a jet landed ahead of it (0.6-0.7) with a
-    dry gap between: `front_position` counts the jet, `body_front_position` ends the
-    body at the gap."""
-    x = np.linspace(0.0, 1.0, 11)
-    d = np.array([0.1, 0.1, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0, 0.0])
-    assert m.front_position(x, d, 0.05) == pytest.approx(0.75)
-    assert m.body_front_position(x, d, 0.05, 0.1) == pytest.approx(0.45)
-    # no gap: both agree; all wet past x_from: the last station; dry at x_from: NaN
-    ramp = np.clip(0.2 - 0.25 * x, 0, None)
-    assert m.body_front_position(x, ramp, 0.1, 0.0) == pytest.approx(m.front_position(x, ramp, 0.1))
-    prof = np.vstack([d, np.full(11, 0.1), np.zeros(11)])
-    f = m.body_front_position(x, prof, 0.05, 0.1)
-    assert f[0] == pytest.approx(0.45) and f[1] == 1.0 and np.isnan(f[2])
-    with pytest.raises(ValueError):
-        m.body_front_position(x, d, 0.0, 0.1)
-
-
 def test_rms_error_identical_and_shifted():
     t = np.linspace(0, 2, 201)
     y = np.sin(t)

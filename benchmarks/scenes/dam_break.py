@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.analytic import stoker
-from benchmarks.metrics import Metric, body_front_position, bore_speed, front_position, rms_error
+from benchmarks.metrics import Metric, bore_speed, front_position, rms_error
 from benchmarks.references import LOBOVSKY_GAUGE_X, lobovsky_gauge, martin_moyce
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
@@ -216,12 +216,6 @@ class DamBreak(Scene):
             ref = stoker(p["column_height"], p["wet_bed_depth"]).bore_speed
             s = bore_speed(t, front, *JANOSI_WINDOW)
             out["bore_speed"] = Metric.against("bore_speed", s, ref, "m/s", 0.05, relative=True)
-            # reported beside it: the front of the water body behind the gate, without
-            # the plunging jet that lands ahead of the bore late in the window
-            body = body_front_position(x_st, series.profile("front"), self.front_threshold(p),
-                                       self._gate_x(p) + p["gate_thickness"])
-            out["bore_speed_body"] = Metric.against("bore_speed_body", bore_speed(t, body, *JANOSI_WINDOW),
-                                                    ref, "m/s", None, relative=True)
         if self._matches(p, "dualsphysics") and t[-1] >= 0.5 - 1e-9:
             xf = float(np.interp(0.5, t, front))
             out["front_at_0.5s"] = Metric.against("front_at_0.5s", xf, DUALSPHYSICS_FRONT, "m", 0.02,
