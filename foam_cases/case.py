@@ -78,7 +78,8 @@ from foam_cases.sections import topo_set_actions as section_actions
 from foam_cases.sponge import SpongeSlab, sponge_slabs
 from foam_cases.sponge import fv_options as sponge_fv_options
 from foam_cases.sponge import topo_set_actions as sponge_actions
-from foam_cases.turbulence import TURBULENCE_MODELS, nut_entries, turbulence_properties
+from foam_cases.turbulence import (TURBULENCE_MODELS, nut_entries, rans_entries,
+                                   turbulence_properties)
 
 ALPHA = "alpha.water"
 NON_ORTHOGONAL_LIMIT = 0.33
@@ -411,7 +412,9 @@ def sampling_dict(functions: Mapping[str, Any]) -> CaseFile:
     return CaseFile("system/sampling", {"functions": dict(functions)})
 
 
-def fv_schemes() -> CaseFile:
+def fv_schemes(turbulence: str = "laminar") -> CaseFile:
+    """system/fvSchemes; k-omega SST adds its k and omega convection and wall distance."""
+    rans = turbulence == "kOmegaSST"
     return CaseFile("system/fvSchemes", {
         "ddtSchemes": {"default": "Euler"},
         "gradSchemes": {"default": ("Gauss", "linear")},
@@ -420,7 +423,9 @@ def fv_schemes() -> CaseFile:
             "div(phi,alpha)": ("Gauss", "vanLeer"),
             "div(phirb,alpha)": ("Gauss", "linear"),
             "div(((rho*nuEff)*dev2(T(grad(U)))))": ("Gauss", "linear"),
+            **({'"div\\(phi,(k|omega)\\)"': ("Gauss", "upwind")} if rans else {}),
         },
+        **({"wallDist": {"method": "meshWave"}} if rans else {}),  # k-omega SST's wall distance
         # limited: the explicit non-orthogonal correction of the jump of p_rgh and rho at
         # the free surface blew up non-orthogonal meshes (foam_cases.mesh docstring); it
         # is zero on an orthogonal mesh
@@ -446,8 +451,9 @@ def fv_solution(s: CaseSettings) -> CaseFile:
                       "relTol": 0.05},
             "p_rghFinal": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-7,
                            "relTol": 0},
-            '"U.*"': {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-6,
-                  "relTol": 0},
+            ('"(U|k|omega).*"' if s.turbulence == "kOmegaSST" else '"U.*"'): {
+                "solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-6,
+                "relTol": 0},
         },
         "PIMPLE": {"momentumPredictor": False, "nOuterCorrectors": 1,
                    "nCorrectors": int(s.n_correctors), "nNonOrthogonalCorrectors": 0},
@@ -524,11 +530,22 @@ def h_ref(geometry: SceneGeometry) -> CaseFile:
                     "uniformDimensionedScalarField")
 
 
-def turbulence_files(mesh: FoamMesh, s: CaseSettings) -> list[CaseFile]:
-    """constant/turbulenceProperties, and 0/nut for an LES model (`foam_cases.turbulence`)."""
+def turbulence_files(geometry: SceneGeometry, mesh: FoamMesh, s: CaseSettings,
+                     open_: OpenBoundaries | None) -> list[CaseFile]:
+    """constant/turbulenceProperties, and the model's fields: 0/nut for the LES model,
+    0/k, 0/omega and 0/nut for k-omega SST (`foam_cases.turbulence`; its reference
+    speed is the prescribed inflow's, else sqrt(g H) of the deepest water)."""
     files = [CaseFile("constant/turbulenceProperties", turbulence_properties(s.turbulence))]
-    if s.turbulence != "laminar":
+    if s.turbulence == "smagorinsky":
         files.append(CaseFile("0/nut", nut_entries(mesh.patch_kinds), "volScalarField"))
+    elif s.turbulence == "kOmegaSST":
+        speed = open_.inlet_velocity if open_ is not None and open_.inlet_velocity else None
+        if speed is None:
+            depth = max((float(np.ptp(np.asarray(r.polygon)[:, 1]))
+                         for r in geometry.regions_of(RegionKind.WATER)), default=1.0)
+            speed = math.sqrt(s.gravity * depth)
+        for name, entries in rans_entries(mesh.patch_kinds, speed, s.nu_water).items():
+            files.append(CaseFile(f"0/{name}", entries, "volScalarField"))
     return files
 
 
@@ -574,7 +591,7 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
     files = [
         control_dict(geometry, mesh, settings, sections),
         sampling_dict(functions),
-        fv_schemes(),
+        fv_schemes(settings.turbulence),
         fv_solution(settings),
         # a mesh that does not follow the regions gets alpha.water and U per cell
         # centre after setFields (foam_cases.run.initialise_pressure)
@@ -582,7 +599,7 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
         transport_properties(settings),
         gravity(settings),
         h_ref(geometry),
-        *turbulence_files(mesh, settings),
+        *turbulence_files(geometry, mesh, settings, open_),
         u_field(mesh, np.zeros(3), open_),
         p_rgh_field(mesh, 0.0, open_),
         alpha_field(mesh, 0.0, open_),

@@ -15,9 +15,9 @@ FOAM_PARAMS: tuple[Param, ...] = (
           "for a channel over a curved bed), structured, staircase (Cartesian cells, the bed as "
           "cell faces), bed (bed-following, non-orthogonal: interFoam v1912 blows up on it), "
           "unstructured", choices=("auto", "structured", "staircase", "bed", "unstructured")),
-    Param("turbulence", str, "laminar", doc="laminar, or smagorinsky: LES with SPH's SPS "
-          "constants (Cs 0.12, filter width = cell size; foam_cases.turbulence)",
-          choices=("laminar", "smagorinsky")),
+    Param("turbulence", str, "laminar", doc="laminar; smagorinsky: LES with SPH's SPS "
+          "constants (Cs 0.12, filter width = cell size); kOmegaSST: RANS (foam_cases.turbulence)",
+          choices=("laminar", "smagorinsky", "kOmegaSST")),
     Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
           "length in held depths (geometry.sponge, as SPH's); 0: none", lo=0.0, hi=20.0),
 )
