@@ -124,9 +124,11 @@ class CaseSettings:
             raise ValueError(f"n_procs must be an integer >= 1, got {self.n_procs!r}")
         if not (isinstance(self.outlet_sponge, (int, float)) and math.isfinite(self.outlet_sponge)
                 and self.outlet_sponge >= 0):
-            raise ValueError(f"outlet_sponge must be a finite number >= 0, got {self.outlet_sponge!r}")
+            raise ValueError(f"outlet_sponge must be a finite number >= 0, "
+                             f"got {self.outlet_sponge!r}")
         if self.turbulence not in TURBULENCE_MODELS:
-            raise ValueError(f"turbulence must be one of {TURBULENCE_MODELS}, got {self.turbulence!r}")
+            raise ValueError(f"turbulence must be one of {TURBULENCE_MODELS}, "
+                             f"got {self.turbulence!r}")
 
     @property
     def alpha_co(self) -> float:

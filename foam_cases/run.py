@@ -187,7 +187,8 @@ def check_sources_applied(log: Path, what: str, expected: Mapping[str, int]) -> 
     bad = [name for name, n in expected.items() if found.get(name) != n]
     if bad:
         return (f"{what} fvOptions not applied as written: {len(bad)} of {len(expected)} "
-                f"(first {bad[0]}: {found.get(bad[0])} cells, expected {expected[bad[0]]}) in {log}")
+                f"(first {bad[0]}: {found.get(bad[0])} cells, expected {expected[bad[0]]}) "
+                f"in {log}")
     return ""
 
 
@@ -302,8 +303,8 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     if run.n_steps > 0:
         gate_cells = {r.name: gate.n_across for r in gate.rows} if gate is not None else {}
         for what, expected in (("gate", gate_cells), ("sponge", sponge_cells)):
-            cause = "; ".join(c for c in (cause, check_sources_applied(run.log_path, what, expected))
-                              if c)
+            missing = check_sources_applied(run.log_path, what, expected)
+            cause = "; ".join(c for c in (cause, missing) if c)
     t, columns = np.zeros(0), {}
     if plan.names:
         try:

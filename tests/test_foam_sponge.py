@@ -51,7 +51,8 @@ def test_slabs_cover_the_layer_with_the_quadratic_ramp():
         r = 1.0 - centre / length
         assert s.rate == pytest.approx(SPONGE_RATE * math.sqrt(G / d2) * r * r)
         assert s.tangent == pytest.approx((0.0, 1.0)) or s.tangent == pytest.approx((0.0, -1.0))
-        assert s.box[1] <= 0.0 + 1e-12 and s.box[3] >= geo.parameters["derived"]["channel_height"] - 1e-9
+        top = geo.parameters["derived"]["channel_height"]
+        assert s.box[1] <= 1e-12 and s.box[3] >= top - 1e-9  # bed to top
     assert all(a.rate > b.rate for a, b in zip(slabs, slabs[1:]))
     assert sponge_rate(length, length, d2, G) == 0.0 and sponge_rate(-0.01, length, d2, G) == 0.0
 

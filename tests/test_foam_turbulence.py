@@ -44,7 +44,8 @@ def test_rans_inflow_and_boundary_conditions():
     kinds = {"walls": BoundaryKind.WALL, "inlet": BoundaryKind.INLET, "outlet": BoundaryKind.OUTLET,
              "atmosphere": BoundaryKind.ATMOSPHERE, "front": None}
     f = rans_entries(kinds, 2.0, 1e-6)
-    assert f["k"]["internalField"] == pytest.approx(k0) and f["omega"]["internalField"] == pytest.approx(w0)
+    assert f["k"]["internalField"] == pytest.approx(k0)
+    assert f["omega"]["internalField"] == pytest.approx(w0)
     assert f["k"]["boundaryField"]["walls"]["type"] == "kqRWallFunction"
     assert f["omega"]["boundaryField"]["walls"]["type"] == "omegaWallFunction"
     assert f["nut"]["boundaryField"]["walls"]["type"] == "nutkWallFunction"
