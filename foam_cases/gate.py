@@ -46,6 +46,7 @@ import numpy as np
 
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from foam_cases.monitor import topo_set_sizes
+from foam_cases.porous_zones import FV_OPTION_TYPE, RHO_REF, box_zone_actions, fixed_coeff_source
 
 PENALTY = 1.0e9
 """K of the gate's momentum sink -K U [kg/(m^3 s)]: about 500 rho_w / dt at the ci
@@ -57,9 +58,6 @@ per metre of width enters the gate's upstream cell column, nothing measurable
 
 TOPO_SET = "system/topoSetDict"
 FV_OPTIONS = "constant/fvOptions"
-FV_OPTION_TYPE = "explicitPorositySource"
-RHO_REF = 1000.0
-"""rho_ref of the fixedCoeff porosity model [kg/m^3] (the water's density)."""
 
 
 @dataclass(frozen=True)
@@ -207,12 +205,8 @@ def topo_set_dict(gate: Gate, thickness: float) -> dict:
     actions = []
     for r in gate.rows:
         q = 0.25 * (r.z1 - r.z0)
-        actions.append({"name": r.name, "type": "cellSet", "action": "new",
-                        "source": "boxToCell",
-                        "boxes": [[gate.x0 - eps, -thickness, r.z0 + q],
-                                  [gate.x1 + eps, 2.0 * thickness, r.z1 - q]]})
-        actions.append({"name": r.name, "type": "cellZoneSet", "action": "new",
-                        "source": "setToCellZone", "set": r.name})
+        actions += box_zone_actions(r.name, (gate.x0 - eps, -thickness, r.z0 + q),
+                                    (gate.x1 + eps, 2.0 * thickness, r.z1 - q))
     return {"actions": actions}
 
 
@@ -231,24 +225,8 @@ def fv_options(gate: Gate, penalty: float = PENALTY, rho_ref: float = RHO_REF) -
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
     a = float(penalty) / float(rho_ref)
-    out = {}
-    for r in gate.rows:
-        coeffs = {"selectionMode": "cellZone", "cellZone": r.name}
-        if r.t_open is not None:
-            coeffs.update({"timeStart": 0.0, "duration": float(r.t_open)})
-        coeffs.update({
-            "type": "fixedCoeff", "active": True,
-            "fixedCoeffCoeffs": {
-                "alpha": [a, a, a],  # [1/s]; v1912 reads dimensioned values without units
-                "beta": [0.0, 0.0, 0.0],  # [1/m]
-                "rhoRef": float(rho_ref),
-                "coordinateSystem": {"type": "cartesian", "origin": [0.0, 0.0, 0.0],
-                                     "rotation": {"type": "axes", "e1": [1.0, 0.0, 0.0],
-                                                  "e2": [0.0, 1.0, 0.0]}},
-            }})
-        out[r.name] = {"type": FV_OPTION_TYPE, "active": True,
-                       f"{FV_OPTION_TYPE}Coeffs": coeffs}
-    return out
+    return {r.name: fixed_coeff_source(r.name, (a, a, a), rho_ref=rho_ref, duration=r.t_open)
+            for r in gate.rows}
 
 
 def check_topo_set_log(log: str | Path, gate: Gate) -> None:

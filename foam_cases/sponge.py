@@ -12,7 +12,7 @@ carries a momentum sink on the velocity component along the segment,
 
 beta_k = beta(s_k) of `geometry.sponge` at the slab's centre s_k (a staircase of the
 quadratic ramp), t the segment's unit tangent. It is the ``fixedCoeff`` porosity
-model of an ``explicitPorositySource`` (as the gate's rows, `foam_cases.gate`) with
+model of an ``explicitPorositySource`` (`foam_cases.porous_zones`, as the gate's rows) with
 alpha = (beta_k, 0, 0) in a coordinate system whose first axis is t: per unit mass
 beta_k in both phases. v1912 puts tr(Cd) = rho beta_k on the diagonal of every
 component and takes it out again explicitly for the two components across t (with
@@ -31,10 +31,10 @@ import numpy as np
 
 from geometry.model import BoundaryKind, SceneGeometry
 from geometry.sponge import sponge_length, sponge_rate
+from foam_cases.porous_zones import box_zone_actions, fixed_coeff_source
 
 MAX_SLABS = 8
 """Most slabs the ramp is cut into (each at least one cell wide)."""
-FV_OPTION_TYPE = "explicitPorositySource"
 
 
 @dataclass(frozen=True)
@@ -98,38 +98,22 @@ def _inward_normal(p0, t, xc, zc) -> np.ndarray:
 
 
 def topo_set_actions(slabs: tuple[SpongeSlab, ...], thickness: float) -> list[dict]:
-    """Per slab a cellSet (``boxToCell`` through the whole slab thickness; cells are
-    picked by their centres) and a cellZone of the same name (the porosity model
-    selects cellZones only)."""
+    """Per slab a cell zone (`foam_cases.porous_zones`) through the whole slab thickness."""
     actions = []
     for s in slabs:
         x0, z0, x1, z1 = s.box
-        actions.append({"name": s.name, "type": "cellSet", "action": "new", "source": "boxToCell",
-                        "boxes": [[x0, -thickness, z0], [x1, 2.0 * thickness, z1]]})
-        actions.append({"name": s.name, "type": "cellZoneSet", "action": "new",
-                        "source": "setToCellZone", "set": s.name})
+        actions += box_zone_actions(s.name, (x0, -thickness, z0), (x1, 2.0 * thickness, z1))
     return actions
 
 
 def fv_options(slabs: tuple[SpongeSlab, ...]) -> dict:
     """constant/fvOptions entries: per slab the fixedCoeff sink of the module docstring
     (mesh axes: x, y across the slab, z up; the segment's tangent (tx, tz) is the first
-    axis of the porosity's coordinate system, y its second)."""
-    out = {}
-    for s in slabs:
-        tx, tz = s.tangent
-        out[s.name] = {"type": FV_OPTION_TYPE, "active": True, f"{FV_OPTION_TYPE}Coeffs": {
-            "selectionMode": "cellZone", "cellZone": s.name,
-            "type": "fixedCoeff", "active": True,
-            "fixedCoeffCoeffs": {
-                "alpha": [float(s.rate), 0.0, 0.0],  # [1/s] along the tangent only
-                "beta": [0.0, 0.0, 0.0],
-                "rhoRef": 1000.0,  # unused: interFoam's U equation is rho U (the rho field)
-                "coordinateSystem": {"type": "cartesian", "origin": [0.0, 0.0, 0.0],
-                                     "rotation": {"type": "axes", "e1": [tx, 0.0, tz],
-                                                  "e2": [0.0, 1.0, 0.0]}},
-            }}}
-    return out
+    axis of the porosity's coordinate system, y its second; rho_ref is unused:
+    interFoam's U equation is rho U, the rho field)."""
+    return {s.name: fixed_coeff_source(s.name, (s.rate, 0.0, 0.0),
+                                       e1=(s.tangent[0], 0.0, s.tangent[1]))
+            for s in slabs}
 
 
 __all__ = ["MAX_SLABS", "SpongeSlab", "fv_options", "sponge_slabs", "topo_set_actions"]

@@ -33,6 +33,8 @@ import math
 
 from foamlib import DimensionSet
 
+from geometry.model import BoundaryKind
+
 TURBULENCE_MODELS = ("laminar", "smagorinsky", "kOmegaSST")
 INFLOW_INTENSITY = 0.01
 """I of the inflow and initial k (the module docstring)."""
@@ -84,8 +86,6 @@ def rans_inflow(speed: float, nu_water: float) -> tuple[float, float]:
 def rans_entries(patches, speed: float, nu_water: float) -> dict[str, dict]:
     """{"k": ..., "omega": ..., "nut": ...} field entries of k-omega SST: `patches` maps
     patch name -> kind (a `geometry.model.BoundaryKind`, None: empty)."""
-    from geometry.model import BoundaryKind  # noqa: PLC0415
-
     k0, w0 = rans_inflow(speed, nu_water)
     walls = {"k": "kqRWallFunction", "omega": "omegaWallFunction", "nut": "nutkWallFunction"}
     out = {}
