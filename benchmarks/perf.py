@@ -11,8 +11,17 @@
 2. ``dualsphysics``: the DualSPHysics 2D dam-break example (1 m x 2 m column in a
    4 m x 3 m tank; Wendland, h = sqrt(2) dp, alpha = 0.02, Fourtakas delta = 0.1, DBC,
    Verlet with an Euler step every 40, CFL 0.2, c0 = 20 sqrt(g 2 m); 0.5 s) at
-   dp = 0.02, 0.015, 0.01 (float64, then float32) through the ordinary `spillbench run` path, against
-   DualSPHysics 5.4 CPU on this 2-core machine: 17.3 s, 42.7 s, 142.2 s.
+   dp = 0.02, 0.015, 0.01 through the ordinary `spillbench run` path, against
+   DualSPHysics 5.4 CPU on this 2-core machine: 17.3 s, 42.7 s, 142.2 s. Each dp runs
+   * ``cold``: float64 into an empty JIT cache (sph.jit), so its wall time includes
+     compiling the step for this dp's constants;
+   * ``warm``: float64 again, the step loaded from that cache -- what every later run of
+     the case costs;
+   * ``warm-active``: as warm with OMP_WAIT_POLICY=ACTIVE: the OpenMP worker spins
+     between the step's threaded loops instead of sleeping (right for a machine to
+     oneself, wrong beside another run: sph/__init__.py);
+   * ``float32``: in float32 (a step of its own types: compiled, so compare its solver
+     time, wall minus compilation).
 
 Every case runs in a fresh subprocess so its peak memory is its own.
 """
@@ -24,6 +33,7 @@ import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -85,13 +95,22 @@ def _in_subprocess(args: list[str]) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def _dualsphysics_case(dp: float, out: Path, float32: bool = False) -> dict:
+#: The DualSPHysics-example variants of each dp: (label, float32, environment).
+DSPH_VARIANTS = (
+    ("cold", False, {}),
+    ("warm", False, {}),
+    ("warm-active", False, {"OMP_WAIT_POLICY": "ACTIVE"}),
+    ("float32", True, {}),
+)
+
+
+def _dualsphysics_case(dp: float, out: Path, float32: bool = False, env: dict | None = None) -> dict:
     cmd = [sys.executable, "-m", "benchmarks.cli", "run", "dam-break", "--preset", "dualsphysics",
            "--dp", str(dp), "--set", "integrator=verlet", "--set", "alpha=0.02", "--set", "cfl=0.2",
            "--set", "density_diffusion=fourtakas", "--set", "delta=0.1", "--set", "c0_coefficient=10",
            "--set", f"float32={str(float32).lower()}", "--end-time", "0.5", "--quiet", "--out", str(out)]
     w0 = time.perf_counter()
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **(env or {})))
     process_s = time.perf_counter() - w0
     if r.returncode not in (0, 3):
         raise RuntimeError(f"dualsphysics case dp={dp} failed:\n{r.stderr[-2000:]}")
@@ -135,11 +154,13 @@ def main(argv=None) -> int:
     }
     dsph = []
     if not a.quick:
-        for float32 in (False, True):
+        with tempfile.TemporaryDirectory(prefix="jit-cache-") as cache:  # starts empty: "cold" compiles
             for dp in DUALSPHYSICS_S:
-                tag = "f32" if float32 else "f64"
-                dsph.append(_dualsphysics_case(dp, out / f"dualsphysics_dp{dp}_{tag}", float32))
-                print(f"dualsphysics dp={dp} {tag}: {json.dumps(dsph[-1])}", file=sys.stderr)
+                for label, float32, env in DSPH_VARIANTS:
+                    env = dict(env, NUMBA_CACHE_DIR=cache, SPILLBENCH_JIT_CACHE="1")
+                    row = _dualsphysics_case(dp, out / f"dualsphysics_dp{dp}_{label}", float32, env)
+                    dsph.append({"variant": label, **row})
+                    print(f"dualsphysics dp={dp} {label}: {json.dumps(dsph[-1])}", file=sys.stderr)
     result = {"machine": {"cpu_count": os.cpu_count(), "numba_threads": rows[0]["threads"],
                           "numba": rows[0]["numba"], "float": "float64"},
               "scaling": scaling, "scaling_summary": summary, "dualsphysics": dsph}

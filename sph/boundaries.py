@@ -7,11 +7,12 @@ constant velocity `velocity[b]` from t = 0 until it has travelled `travel[b]` me
 """
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from sph.jit import njit
 
-@numba.njit
+
+@njit
 def body_velocities(velocity, travel, moved, dt, out):
     """Velocity of each body over the coming step, then advance the travelled distance.
 

@@ -15,11 +15,10 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import numba
-
 from sph.config import DensityDiffusion, SolverConfig
+from sph.jit import njit
 
-_inline = numba.njit(inline="always", fastmath=True)
+_inline = njit(inline="always", fastmath=True)
 
 
 @_inline

@@ -15,6 +15,7 @@ import numba
 import numpy as np
 
 from sph.config import LIGHT_PARALLEL, SolverConfig
+from sph.jit import njit
 
 
 def tait_pressure(rho, rho0: float, c0: float, gamma: float = 7.0):
@@ -40,7 +41,7 @@ def make_eos(config: SolverConfig):
     inv_rho0 = 1.0 / rho0
     seven = gamma == 7.0
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True, cache=False)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def eos(n, rho, press, p_rho2, cs, inv_rho):
         for i in numba.prange(n):
             r = rho[i]

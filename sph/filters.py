@@ -16,6 +16,7 @@ import numba
 import numpy as np
 
 from sph.config import SolverConfig
+from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 
@@ -28,7 +29,7 @@ def make_shepard(config: SolverConfig, grid: Grid):
     three = config.dim == 3  # rows (x, y, z): the distance takes dy too
     zr = config.dim - 1
 
-    @numba.njit(parallel=True, fastmath=True)
+    @njit(parallel=True, fastmath=True)
     def shepard(n, pos, mass, rho, inv_rho, fluid, cell, start, out):
         x = pos[0]
         y = pos[1]

@@ -20,10 +20,10 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import numba
 import numpy as np
 
 from sph.config import SolverConfig
+from sph.jit import njit
 
 FLUID = 0
 SECTION_X, SECTION_Z0, SECTION_Z1 = range(3)
@@ -47,7 +47,7 @@ def make_flow_count(config: SolverConfig):
     inv_rho0 = 1.0 / (config.rho0 * (config.width if config.dim == 3 else 1.0))
     zrow = config.dim - 1
 
-    @numba.njit
+    @njit
     def count(n, pos0, pos, kind, mass, sections, volume):
         for i in range(n):
             if kind[i] != FLUID:

@@ -27,6 +27,7 @@ from functools import lru_cache
 import numba
 
 from sph.config import LIGHT_PARALLEL, SolverConfig
+from sph.jit import njit
 
 FLUID = 0
 MOVING = 2
@@ -41,7 +42,7 @@ def make_symplectic(config: SolverConfig):
     three = config.dim == 3
     zr = config.dim - 1
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def predictor(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel, pos0, vel0, rho0):
         half = 0.5 * dt
         for i in numba.prange(n):
@@ -94,7 +95,7 @@ def make_symplectic(config: SolverConfig):
                     if three:
                         vel[1, i] = 0.0
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel, pos0, vel0, rho0):
         half = 0.5 * dt
         for i in numba.prange(n):
@@ -145,7 +146,7 @@ def make_verlet(config: SolverConfig):
     three = config.dim == 3
     zr = config.dim - 1
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def verlet(n, dt, euler, pos, vel, rho, ace, arho, xsph, kind, body, body_vel, vel_m1, rho_m1):
         dt2 = 2.0 * dt
         half_dt2 = 0.5 * dt * dt

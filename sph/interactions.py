@@ -36,6 +36,7 @@ import numpy as np
 
 from sph.config import SolverConfig, Wall
 from sph.continuity import continuity_pair, make_density_diffusion
+from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.momentum import make_viscosity, pressure_pair
 from sph.neighbours import Grid, make_row_walk
@@ -65,7 +66,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
     ncx = grid.shape[0]
     n_rows, neighbour_row = make_row_walk(grid)
 
-    @numba.njit(parallel=True, fastmath=True, boundscheck=False)
+    @njit(parallel=True, fastmath=True, boundscheck=False)
     def interactions(
         n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
         ace, arho, visc_bound, tau, grad_v, xsph, wall_dv,

@@ -20,6 +20,7 @@ import numpy as np
 
 from sph.config import SolverConfig, Wall
 from sph.continuity import continuity_pair, make_density_diffusion
+from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.momentum import make_viscosity, pressure_pair3
 from sph.neighbours import Grid, make_row_walk
@@ -45,7 +46,7 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
     ncx = grid.shape[0]
     n_rows, neighbour_row = make_row_walk(grid)
 
-    @numba.njit(parallel=True, fastmath=True, boundscheck=False)
+    @njit(parallel=True, fastmath=True, boundscheck=False)
     def interactions3d(
         n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
         ace, arho, visc_bound, tau, grad_v, xsph, wall_dv,

@@ -19,9 +19,8 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-import numba
-
 from sph.config import Kernel
+from sph.jit import njit
 
 
 def normalisation(kernel: Kernel, dim: int, h: float) -> float:
@@ -37,7 +36,7 @@ def make_kernel(kernel: Kernel, dim: int, h: float, fastmath: bool = True):
     ad = normalisation(kernel, dim, h)
     inv_h = 1.0 / h
     inv_h2 = inv_h * inv_h
-    jit = numba.njit(inline="always", fastmath=fastmath)
+    jit = njit(inline="always", fastmath=fastmath)
 
     if kernel is Kernel.WENDLAND_C2:
         grad_c = -5.0 * ad * inv_h2

@@ -30,9 +30,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numba
+import numpy as np
 
 from sph.config import LIGHT_PARALLEL
-import numpy as np
+from sph.jit import njit
 
 
 REACH = 1
@@ -105,7 +106,7 @@ def make_neighbour_functions(grid: Grid):
     k = grid.reach
     nreal = ncx - 2 * k  # real columns k .. ncx - k - 1
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=False)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=False)
     def assign_cells(n, pos, cell):
         zrow = dim - 1
         for i in numba.prange(n):
@@ -134,7 +135,7 @@ def make_neighbour_functions(grid: Grid):
             else:
                 cell[i] = ncells
 
-    @numba.njit
+    @njit
     def counting_sort(n, cell, start, order):
         """Stable counting sort: start[c] = first index of cell c; start[ncells+1] = n."""
         start[:] = 0
@@ -149,7 +150,7 @@ def make_neighbour_functions(grid: Grid):
             order[cursor[c]] = i
             cursor[c] += 1
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def row_part(start, base, ix, part):
         """Index range [lo, hi) and x shift of part `part` (0 or 1) of a neighbour row.
 
@@ -202,7 +203,7 @@ def make_row_walk(grid: Grid):
     span = 2 * k + 1
     if grid.dim == 2:
 
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def neighbour_row(start, c, ix, row):
             r = row // nparts
             return row_part(start, c + (r - k) * ncx, ix, row - r * nparts)
@@ -212,7 +213,7 @@ def make_row_walk(grid: Grid):
     ncz = grid.shape[-1]
     plane = ncx * ncz
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def neighbour_row3(start, c, ix, row):
         r = row // nparts
         rz = r % span
@@ -222,7 +223,7 @@ def make_row_walk(grid: Grid):
     return span * span * nparts, neighbour_row3
 
 
-@numba.njit(parallel=LIGHT_PARALLEL)
+@njit(parallel=LIGHT_PARALLEL)
 def gather_rows(src, order, n, scratch):
     """scratch[:, i] = src[:, order[i]], then copied back into src (in-place reorder)."""
     m = src.shape[0]
@@ -235,7 +236,7 @@ def gather_rows(src, order, n, scratch):
             src[d, i] = scratch[d, i]
 
 
-@numba.njit(parallel=LIGHT_PARALLEL)
+@njit(parallel=LIGHT_PARALLEL)
 def gather_1d(src, order, n, scratch):
     """scratch[i] = src[order[i]], then copied back (in-place reorder of a 1D array)."""
     for i in numba.prange(n):

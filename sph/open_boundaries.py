@@ -87,6 +87,7 @@ import numpy as np
 from geometry.particles import lattice_points
 from geometry.sponge import SPONGE_RATE
 from sph.config import LIGHT_PARALLEL, SolverConfig
+from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 from sph.probes import kernel_marginal_table, marginal_at
@@ -252,7 +253,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     # kernel columns sum over the slice's width in 3D: depth = column / (rho0 width)
     inv_width = 1.0 / config.width if three else 1.0
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True, boundscheck=False)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True, boundscheck=False)
     def outlet_state(n, pos, vel, rho, kind, cell, start, outlets):
         x = pos[0]
         y = pos[1]  # z in 2D: read only in 3D
@@ -310,7 +311,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     inv_ds = (table.size - 1) / config.support
     support = config.support
 
-    @numba.njit
+    @njit
     def level_speeds(n, pos, vel, kind, mass, inlets, side, dt):
         """Level inlets (side 1) and held-tailwater outlets (side -1), Flather's (1976)
         radiation condition anchored on the held level:
@@ -369,7 +370,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
     sponge_length = config.outlet_sponge
     zrow = config.dim - 1  # the vertical row of pos / vel (segments lie in the x-z plane)
 
-    @numba.njit(parallel=LIGHT_PARALLEL)
+    @njit(parallel=LIGHT_PARALLEL)
     def absorb(n, pos, vel, kind, outlets, dt):
         """The absorbing layer of the module docstring ahead of every held outlet."""
         for b in range(outlets.shape[0]):
@@ -395,7 +396,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 vel[0, i] -= vt * tx
                 vel[zrow, i] -= vt * tz
 
-    @numba.njit
+    @njit
     def crossing_energy(i, pos, vel, rho, mass):
         """m (|v|^2 / 2 + g z + p / rho) of particle i (the module docstring)."""
         v2 = vel[0, i] * vel[0, i] + vel[zr, i] * vel[zr, i]
@@ -404,7 +405,7 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         p = tait_b * ((rho[i] / rho0) ** gamma - 1.0)
         return mass[i] * (0.5 * v2 + gravity * pos[zr, i] + p / rho[i])
 
-    @numba.njit
+    @njit
     def open_pass(n, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
                   inlets, outlets, ob_count, ob_budget, dt):
         if sponge_on:

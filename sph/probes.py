@@ -40,11 +40,12 @@ import numpy as np
 
 from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor
 from sph.config import SolverConfig
+from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.neighbours import Grid
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def wrap_column(jx, ncx, period, pad):
     """Cell column jx of a neighbour walk and the x shift of its particles: with a
     periodic x axis the `pad` padding columns at either end stand for the last and
@@ -74,7 +75,7 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
     iy = int(np.floor((py - grid.origin[1]) * inv_cell)) + pad if three else 0
     oy_lo, oy_hi = (-pad, pad) if three else (0, 0)
 
-    @numba.njit(parallel=True, fastmath=True)
+    @njit(parallel=True, fastmath=True)
     def interp(points, pos, mass, rho, press, fluid, start):
         m = points.shape[1]
         out = np.zeros((3, m))
@@ -125,7 +126,7 @@ def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
     support = config.support
     planar = config.dim == 3
 
-    @numba.njit
+    @njit
     def build(n, m):
         table = np.zeros(n + 1)
         for k in range(n):
@@ -149,7 +150,7 @@ def kernel_marginal_table(config: SolverConfig, n: int = 2048) -> np.ndarray:
     return build(n, 400)
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def marginal_at(table, u):
     """W1 from `kernel_marginal_table` at u = s n / (2h) table steps, linearly interpolated."""
     i0 = int(u)
@@ -175,7 +176,7 @@ def make_column_integral(config: SolverConfig, grid: Grid):
     inv_cell = 1.0 / grid.cell
     period = grid.period_x
 
-    @numba.njit(parallel=True, fastmath=True)
+    @njit(parallel=True, fastmath=True)
     def column(xs, zlo, zhi, pos, mass, weight, start):
         m = xs.size
         out = np.zeros(m)

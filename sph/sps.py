@@ -32,6 +32,7 @@ from functools import lru_cache
 import numba
 
 from sph.config import LIGHT_PARALLEL, SolverConfig
+from sph.jit import njit
 
 #: Arrays that exist only when SPS is on: tau / rho^2 (xx, xz, zz) and grad v (4 terms).
 SPS_ARRAYS = ("tau", "grad_v")
@@ -50,7 +51,7 @@ def make_sps_stress(config: SolverConfig):
     if config.dim == 3:
         return _make_sps_stress3(smag, blin)
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def sps_stress(n, grad_v, inv_rho, fluid, tau):
         for i in numba.prange(n):
             sxx = grad_v[0, i]
@@ -67,7 +68,7 @@ def make_sps_stress(config: SolverConfig):
     return sps_stress
 
 
-@numba.njit(inline="always", fastmath=True)
+@njit(inline="always", fastmath=True)
 def sps_force_pair(mj, f, dx, dz, txx, txz, tzz):
     """m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W (thesis 3.28); t** are the sums."""
     s = mj * f
@@ -77,7 +78,7 @@ def sps_force_pair(mj, f, dx, dz, txx, txz, tzz):
 def _make_sps_stress3(smag: float, blin: float):
     """3D twin of the stress pass (eq. 3.29 with all six components)."""
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def sps_stress3(n, grad_v, inv_rho, fluid, tau):
         for i in numba.prange(n):
             sxx = grad_v[0, i]
@@ -101,7 +102,7 @@ def _make_sps_stress3(smag: float, blin: float):
     return sps_stress3
 
 
-@numba.njit(inline="always", fastmath=True)
+@njit(inline="always", fastmath=True)
 def sps_force_pair3(mj, f, dx, dy, dz, txx, tyy, tzz, txy, txz, tyz):
     """3D twin of `sps_force_pair`: (x, y, z) of m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W."""
     s = mj * f

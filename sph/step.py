@@ -33,6 +33,7 @@ from sph.filters import make_shepard
 from sph.flow_count import make_flow_count
 from sph.integrators import make_symplectic, make_verlet
 from sph.interactions import make_interactions
+from sph.jit import njit
 from sph.neighbours import Grid, make_neighbour_functions
 from sph.open_boundaries import make_open_boundaries
 from sph.sps import make_sps_stress, sps_rows
@@ -130,7 +131,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     off_tau = off_m1 + (0 if symplectic else dim)
     n_tau = sps_rows(dim)[0]  # tau/rho^2 components: 3 (2D), 6 (3D)
 
-    @numba.njit(parallel=LIGHT_PARALLEL, boundscheck=False)
+    @njit(parallel=LIGHT_PARALLEL, boundscheck=False)
     def permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
                 scratch_rows, scratch_f8, scratch_i8, scratch_i16):
         """Apply the cell order to every carried array: one gather pass into the
@@ -169,7 +170,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
             kind[i] = scratch_i8[i]
             body[i] = scratch_i16[i]
 
-    @numba.njit
+    @njit
     def reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                 scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau):
         assign_cells(n, pos, cell)
@@ -180,7 +181,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
         assign_cells(n_active, pos, cell)
         return n_active
 
-    @numba.njit
+    @njit
     def forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
                ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv):
         eos(n, rho, press, p_rho2, cs, inv_rho)
@@ -192,7 +193,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
         if sps_on:
             sps_stress(n, grad_v, inv_rho, fluid, tau)
 
-    @numba.njit
+    @njit
     def advance(t, t_stop, max_steps, dt_floor, step0, n,
                 pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
@@ -247,7 +248,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                     break
         return t, steps, n, status, dt_min
 
-    @numba.njit
+    @njit
     def refresh(n, pos, vel, rho, mass, kind, body, fluid, press, p_rho2, cs,
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,

@@ -16,6 +16,7 @@ from functools import lru_cache
 import numba
 
 from sph.config import LIGHT_PARALLEL, SolverConfig
+from sph.jit import njit
 
 
 @lru_cache(maxsize=None)
@@ -25,7 +26,7 @@ def make_time_step(config: SolverConfig):
     dt_nu = 0.125 * h * h / config.nu if (config.laminar and config.nu > 0.0) else 1.0e300
     three = config.dim == 3  # |f_i| takes the y component too
 
-    @numba.njit(parallel=LIGHT_PARALLEL, fastmath=True)
+    @njit(parallel=LIGHT_PARALLEL, fastmath=True)
     def time_step(n, ace, cs, visc_bound, fluid):
         a2max = 0.0
         cmax = 0.0

@@ -31,6 +31,7 @@ import numba
 import numpy as np
 
 from sph.config import SolverConfig
+from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 
@@ -57,7 +58,7 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
     three = config.dim == 3
     zr = config.dim - 1  # the row of z: 1 in 2D, 2 in 3D
 
-    @numba.njit(parallel=True, fastmath=True, boundscheck=False)
+    @njit(parallel=True, fastmath=True, boundscheck=False)
     def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv):
         x = pos[0]
         y = pos[1]  # z in 2D: read only in 3D

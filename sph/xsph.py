@@ -10,17 +10,17 @@ With the shared reciprocal inv = 1/((r2 + eta2)(rho_i + rho_j)):
 """
 from __future__ import annotations
 
-import numba
+from sph.jit import njit
 
 
-@numba.njit(inline="always", fastmath=True)
+@njit(inline="always", fastmath=True)
 def xsph_pair(mj, w, dvx, dvz, r2eta, inv, fluid_j):
     """eps-less XSPH pair term m_j / rho_ij v_ji W_ij (eps is applied by the caller)."""
     s = -2.0 * mj * w * r2eta * inv * fluid_j
     return s * dvx, s * dvz
 
 
-@numba.njit(inline="always", fastmath=True)
+@njit(inline="always", fastmath=True)
 def xsph_pair3(mj, w, dvx, dvy, dvz, r2eta, inv, fluid_j):
     """3D twin of `xsph_pair`: (x, y, z) components."""
     s = -2.0 * mj * w * r2eta * inv * fluid_j

@@ -77,7 +77,9 @@ class Case:
 def cases():
     # L = 0.8 m so that the bbox margin (0.1 L = 0.08 m) holds the 3 wall layers (0.06 m)
     geometry = build_hydrostatic(tank_length=0.8, tank_height=0.3, water_depth=0.1)
-    return {name: Case(name, geometry) for name in CONFIGS}
+    with pytest.MonkeyPatch.context() as mp:  # compile here: code loaded from sph.jit's disk cache
+        mp.setenv("SPILLBENCH_JIT_CACHE", "0")  # has no IR, type annotations or callee signatures
+        return {name: Case(name, geometry) for name in CONFIGS}
 
 
 def test_allocation_follows_the_configuration(cases):

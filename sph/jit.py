@@ -1,0 +1,121 @@
+"""`njit`: numba's njit with an on-disk cache that also works for the step's closures.
+
+The step is built from closures (`sph.step.make_step` and the stage builders): each
+stage function captures the configuration's constants and the other stage functions it
+calls. numba caches a closure under a key that includes the pickle of its cell contents,
+and a captured dispatcher pickles with a per-process uuid, so with plain
+``numba.njit(cache=True)`` every closure over another jitted function missed the cache
+on every run (and wrote a new object file each time). Compiling the DualSPHysics dam
+break's step took 6.6-8.5 s per run, as long as the 0.5 s of simulation it served.
+
+Here a jitted function's cache key is a digest of what determines its machine code:
+
+* its module, qualified name and first line;
+* every captured value, recursively: numbers, strings, enums, tuples, numpy arrays, and
+  for a captured jitted function its own key (a captured value of any other type turns
+  caching off for that function: it compiles every run, as before);
+* the digest of every source file of the packages the step's code comes from (sph and
+  geometry: a module-level helper or constant changed anywhere there invalidates every
+  entry, since numba does not see a global's change itself) and numpy's version.
+
+numba adds the target machine (CPU name and features) and its own version. The cache
+lives where numba puts it (``__pycache__`` beside the sources, or ``NUMBA_CACHE_DIR``);
+``SPILLBENCH_JIT_CACHE=0`` turns it off. Functions compiled with ``inline="always"`` are
+inlined into their callers and only carry a key.
+"""
+from __future__ import annotations
+
+import enum
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+import numpy as np
+from numba.core.caching import FunctionCache
+from numba.core.dispatcher import Dispatcher
+
+_ROOT = Path(__file__).resolve().parents[1]
+_PACKAGES = ("sph", "geometry")
+KEY_ATTR = "_spillbench_key"
+
+
+def _sources_digest() -> str:
+    h = hashlib.sha256(np.__version__.encode())
+    for package in _PACKAGES:
+        for path in sorted((_ROOT / package).rglob("*.py")):
+            h.update(str(path.relative_to(_ROOT)).encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+SOURCES_DIGEST = _sources_digest()
+
+
+def cache_enabled() -> bool:
+    return os.environ.get("SPILLBENCH_JIT_CACHE", "1") not in ("0", "false", "no", "off")
+
+
+def value_key(value):
+    """A stable, hashable description of a captured value, or None when it has none."""
+    if value is None or isinstance(value, (bool, int, float, str, np.generic)):
+        return (type(value).__name__, repr(value))
+    if isinstance(value, enum.Enum):
+        return (type(value).__qualname__, repr(value.value))
+    if isinstance(value, (tuple, list)):
+        keys = tuple(value_key(v) for v in value)
+        return None if any(k is None for k in keys) else (type(value).__name__, keys)
+    if isinstance(value, np.ndarray):
+        return ("ndarray", value.dtype.str, value.shape,
+                hashlib.sha256(np.ascontiguousarray(value).tobytes()).hexdigest())
+    if isinstance(value, Dispatcher):
+        key = getattr(value, KEY_ATTR, None)
+        if key is None and value.py_func.__closure__ is None:  # a plain module-level njit function
+            f = value.py_func
+            key = function_key(f)
+        return key
+    return None
+
+
+def function_key(py_func) -> str | None:
+    """The digest naming `py_func`'s machine code (see the module docstring)."""
+    cells = ()
+    if py_func.__closure__ is not None:
+        cells = tuple(value_key(c.cell_contents) for c in py_func.__closure__)
+        if any(k is None for k in cells):
+            return None
+    code = py_func.__code__
+    text = repr((py_func.__module__, py_func.__qualname__, code.co_firstlineno, cells, SOURCES_DIGEST))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class _KeyedCache(FunctionCache):
+    """numba's function cache with the index key above instead of the pickled closure."""
+
+    def __init__(self, py_func, key: str):
+        super().__init__(py_func)
+        self._key = key
+
+    def _index_key(self, sig, codegen):
+        return (sig, codegen.magic_tuple(), self._key)
+
+
+def _decorate(py_func, options: dict):
+    dispatcher = numba.njit(**options)(py_func)
+    key = function_key(py_func)
+    setattr(dispatcher, KEY_ATTR, key)
+    if key is not None and options.get("inline", "never") == "never" and cache_enabled():
+        dispatcher._cache = _KeyedCache(py_func, key)
+    return dispatcher
+
+
+def njit(*args, **options):
+    """Drop-in for ``numba.njit`` (``@njit``, ``@njit(...)``, ``njit(...)(f)``) that
+    caches the compiled code on disk under the stable key described above."""
+    if "cache" in options:
+        raise TypeError("sph.jit.njit decides caching itself; do not pass cache=")
+    if args and callable(args[0]) and len(args) == 1 and not options:
+        return _decorate(args[0], {})
+    if args:
+        raise TypeError("sph.jit.njit takes keyword options only (no signatures)")
+    return lambda py_func: _decorate(py_func, options)
