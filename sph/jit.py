@@ -10,7 +10,7 @@ break's step took 6.6-8.5 s per run, as long as the 0.5 s of simulation it serve
 
 Here a jitted function's cache key is a digest of what determines its machine code:
 
-* its module, qualified name and first line;
+* its module, qualified name and first line, and the njit options (parallel, fastmath...);
 * every captured value, recursively: numbers, strings, enums, tuples, numpy arrays, and
   for a captured jitted function its own key (a captured value of any other type turns
   caching off for that function: it compiles every run, as before);
@@ -77,15 +77,17 @@ def value_key(value):
     return None
 
 
-def function_key(py_func) -> str | None:
-    """The digest naming `py_func`'s machine code (see the module docstring)."""
+def function_key(py_func, options: dict | None = None) -> str | None:
+    """The digest naming `py_func`'s machine code compiled with the njit `options`
+    (see the module docstring)."""
     cells = ()
     if py_func.__closure__ is not None:
         cells = tuple(value_key(c.cell_contents) for c in py_func.__closure__)
         if any(k is None for k in cells):
             return None
     code = py_func.__code__
-    text = repr((py_func.__module__, py_func.__qualname__, code.co_firstlineno, cells, SOURCES_DIGEST))
+    opts = tuple(sorted((k, repr(v)) for k, v in (options or {}).items()))
+    text = repr((py_func.__module__, py_func.__qualname__, code.co_firstlineno, cells, opts, SOURCES_DIGEST))
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -102,7 +104,7 @@ class _KeyedCache(FunctionCache):
 
 def _decorate(py_func, options: dict):
     dispatcher = numba.njit(**options)(py_func)
-    key = function_key(py_func)
+    key = function_key(py_func, options)
     setattr(dispatcher, KEY_ATTR, key)
     if key is not None and options.get("inline", "never") == "never" and cache_enabled():
         dispatcher._cache = _KeyedCache(py_func, key)

@@ -91,6 +91,12 @@ def test_a_closure_over_a_jitted_function_takes_the_callee_key_and_unkeyable_cap
     assert getattr(uses_opaque, jit.KEY_ATTR) is None
     assert not isinstance(uses_opaque._cache, jit._KeyedCache)
 
+    def body(x):
+        return x
+
+    serial, threaded = jit.njit(parallel=False)(body), jit.njit(parallel=True)(body)
+    assert getattr(serial, jit.KEY_ATTR) != getattr(threaded, jit.KEY_ATTR)  # options reach the key
+
 
 def test_every_compiled_stage_of_a_step_is_keyed():
     """A stage whose key is None would compile every run: the step's closures must all
