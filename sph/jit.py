@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from numba.core.caching import FunctionCache
+from numba.core.caching import FunctionCache, IndexDataCacheFile
 from numba.core.dispatcher import Dispatcher
 
 _ROOT = Path(__file__).resolve().parents[1]
@@ -91,12 +91,34 @@ def function_key(py_func, options: dict | None = None) -> str | None:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+class _KeyedIndexFile(IndexDataCacheFile):
+    """numba's index and data files, each data file named by a digest of its full key.
+
+    numba numbers a function's data files 1, 2, ... in the order its index gains
+    entries; two processes saving different entries at once (make -j2 starting two runs)
+    could both pick the same number, and the index could then point one key at the other
+    key's machine code. Named by the key, two entries never share a file; a lost index
+    entry (the last writer wins) only means compiling again."""
+
+    def save(self, key, data):
+        overloads = self._load_index()
+        digest = hashlib.sha256(repr(key).encode()).hexdigest()[:24]
+        name = self._data_name_pattern.replace("{number:d}", digest)
+        if overloads.get(key) != name:
+            overloads[key] = name
+            self._save_index(overloads)
+        self._save_data(name, data)
+
+
 class _KeyedCache(FunctionCache):
     """numba's function cache with the index key above instead of the pickled closure."""
 
     def __init__(self, py_func, key: str):
         super().__init__(py_func)
         self._key = key
+        self._cache_file = _KeyedIndexFile(cache_path=self._cache_path,
+                                           filename_base=self._impl.filename_base,
+                                           source_stamp=self._impl.locator.get_source_stamp())
 
     def _index_key(self, sig, codegen):
         return (sig, codegen.magic_tuple(), self._key)

@@ -45,6 +45,8 @@ def test_a_second_process_loads_the_same_closure_and_a_changed_constant_compiles
     assert (again["misses"], again["hits"]) == (0, 1)
     assert again["press"] == first["press"]
     assert (other["misses"], other["hits"]) == (1, 0)  # c0 is in the key: no stale reuse
+    data = sorted(f.name for f in tmp_path.rglob("*make_eos*.nbc"))
+    assert len(data) == 2 and len({name.split(".")[-2] for name in data}) == 2  # one file per key
     b20, b30 = 20.0**2 * 1000.0 / 7.0, 30.0**2 * 1000.0 / 7.0
     assert np.isclose(other["press"][1], b30 * (1.01**7 - 1.0))
     assert np.isclose(first["press"][1], b20 * (1.01**7 - 1.0))
