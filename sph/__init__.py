@@ -10,6 +10,8 @@ each against 42 s passive (2026-12-15). What passive waiting costs instead -- wa
 worker, 70-80 us per threaded loop on this VM -- the step avoids: only the neighbour
 loops are threaded (`sph.config.LIGHT_PARALLEL`), and they hand out chunks of iterations
 (`sph.step.dynamic_chunks`) so the main thread works while the worker wakes.
+On a machine to oneself, OMP_WAIT_POLICY=ACTIVE (workers spin) is faster, and then the
+light passes are threaded too.
 """
 import os
 

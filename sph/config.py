@@ -7,20 +7,25 @@ Because the dataclass is frozen and hashable, builders are cached on it.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, fields
 from enum import Enum
 
 #: numba ``parallel`` of the light O(n) passes: equation of state, integrators, cell
 #: assignment and reorder, time-step bound, SPS stress, outlet state, absorbing layer.
-#: Only the neighbour loops (interactions, Adami walls, Shepard filter, probes) run on
-#: threads. Threads wait passively (sph/__init__.py), and on this 2-core VM waking a
+#: The neighbour loops (interactions, Adami walls, Shepard filter, probes) always run on
+#: threads; the light passes only when the OpenMP workers spin (OMP_WAIT_POLICY=ACTIVE).
+#: By default threads wait passively (sph/__init__.py), and on this 2-core VM waking a
 #: sleeping worker costs 70-80 us per parallel region -- more than a light pass's whole
 #: work at ci size (the equation of state of the ci spillway's 7,626 particles: 6 us on
 #: one thread, 81 us on two) -- so about 20 light regions per step cost more than the
 #: second thread gave: the ci spillway and jump ran no faster on two threads than on one
 #: (2026-12-15: 44.3 vs 46.4 s and 44.9 vs 39.7 s for 0.8 s). Serial, each light pass is
-#: a few per cent of a step even at 160k particles.
-LIGHT_PARALLEL = False
+#: a few per cent of a step even at 160k particles. A spinning worker costs no wake-up,
+#: and then the threaded light passes pay: the DualSPHysics example at dp 0.02 (6.5k
+#: particles, 2 threads, active waiting, step from the JIT cache, alternating runs,
+#: 2026-12-15) took 5.71 / 5.26 s threaded against 6.84 / 6.49 s serial.
+LIGHT_PARALLEL = os.environ.get("OMP_WAIT_POLICY", "").strip().upper() == "ACTIVE"
 
 
 class Kernel(Enum):

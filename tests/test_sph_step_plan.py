@@ -154,3 +154,21 @@ def test_xsph_and_shepard_absent_when_off(cases):
     # both plans compiled their gather loop exactly once
     assert len(plain.interactions_signatures) == 1
     assert len(full.interactions_signatures) == 1
+
+
+def test_light_passes_are_threaded_only_when_the_openmp_workers_spin():
+    """sph.config.LIGHT_PARALLEL: a sleeping worker's wake-up costs more than a light
+    pass, a spinning one's does not (sph/config.py)."""
+    import os
+    import subprocess
+    import sys
+
+    probe = "import sph.config as c; print(c.LIGHT_PARALLEL)"
+    seen = {}
+    for policy in ("", "PASSIVE", "active"):
+        env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+        if policy:
+            env["OMP_WAIT_POLICY"] = policy
+        out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
+        seen[policy] = out.stdout.strip()
+    assert seen == {"": "False", "PASSIVE": "False", "active": "True"}
