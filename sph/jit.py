@@ -16,7 +16,10 @@ Here a jitted function's cache key is a digest of what determines its machine co
   caching off for that function: it compiles every run, as before);
 * the digest of every source file of the packages the step's code comes from (sph and
   geometry: a module-level helper or constant changed anywhere there invalidates every
-  entry, since numba does not see a global's change itself) and numpy's version.
+  entry, since numba does not see a global's change itself) and numpy's version. A
+  global computed at import from the environment is not in the sources: it must reach
+  the key as an njit option or a captured value (`sph.config.LIGHT_PARALLEL` is the
+  ``parallel`` option), never be read inside a jitted body.
 
 numba adds the target machine (CPU name and features) and its own version. The cache
 lives where numba puts it (``__pycache__`` beside the sources, or ``NUMBA_CACHE_DIR``);
