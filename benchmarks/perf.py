@@ -17,9 +17,11 @@
      compiling the step for this dp's constants;
    * ``warm``: float64 again, the step loaded from that cache -- what every later run of
      the case costs;
-   * ``warm-active``: as warm with OMP_WAIT_POLICY=ACTIVE: the OpenMP worker spins
-     between the step's threaded loops instead of sleeping (right for a machine to
-     oneself, wrong beside another run: sph/__init__.py);
+   * ``cold-active`` and ``warm-active``: the same two with OMP_WAIT_POLICY=ACTIVE: the
+     OpenMP worker spins between the step's threaded loops instead of sleeping (right
+     for a machine to oneself, wrong beside another run: sph/__init__.py), and the light
+     passes run threaded too (sph.config.LIGHT_PARALLEL: a step of its own, compiled
+     cold first);
    * ``float32``: in float32 (a step of its own types: compiled, so compare its solver
      time, wall minus compilation).
 
@@ -99,6 +101,7 @@ def _in_subprocess(args: list[str]) -> dict:
 DSPH_VARIANTS = (
     ("cold", False, {}),
     ("warm", False, {}),
+    ("cold-active", False, {"OMP_WAIT_POLICY": "ACTIVE"}),
     ("warm-active", False, {"OMP_WAIT_POLICY": "ACTIVE"}),
     ("float32", True, {}),
 )
