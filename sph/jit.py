@@ -25,6 +25,11 @@ numba adds the target machine (CPU name and features) and its own version. The c
 lives where numba puts it (``__pycache__`` beside the sources, or ``NUMBA_CACHE_DIR``);
 ``SPILLBENCH_JIT_CACHE=0`` turns it off. Functions compiled with ``inline="always"`` are
 inlined into their callers and only carry a key.
+
+Code loaded from the cache and the same function compiled in the process agree to
+round-off, not bitwise: on one dam-break state the interaction sums differed in their
+last bits (2026-12-15; each path is deterministic run to run). A bitwise comparison of
+two runs needs both on the same path (tests that need it set SPILLBENCH_JIT_CACHE=0).
 """
 from __future__ import annotations
 

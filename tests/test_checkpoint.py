@@ -125,7 +125,9 @@ RUN = ["run", "dam-break", "--preset", "martin-moyce", "--quiet", "--checkpoint-
 
 
 def _spillbench(args, out, **kw):
-    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}  # bitwise needs the same thread count
+    # bitwise needs the same thread count and the same machine code: every run compiles
+    # (code loaded from sph.jit's disk cache agrees with freshly compiled code only to round-off)
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2", "SPILLBENCH_JIT_CACHE": "0"}
     return subprocess.Popen([sys.executable, "-m", "benchmarks.cli", *args, "--out", str(out)],
                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, **kw)

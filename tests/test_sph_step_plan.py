@@ -172,3 +172,26 @@ def test_light_passes_are_threaded_only_when_the_openmp_workers_spin():
         out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
         seen[policy] = out.stdout.strip()
     assert seen == {"": "False", "PASSIVE": "False", "active": "True"}
+
+
+def test_threaded_light_passes_step_the_same_run_as_serial_ones(tmp_path):
+    """Active waiting threads the light passes (each an element-wise loop or an exact
+    max): the run must be the passive run, sample for sample."""
+    import os
+    import subprocess
+    import sys
+
+    rows = {}
+    for policy in ("PASSIVE", "ACTIVE"):
+        out = tmp_path / policy
+        env = {**os.environ, "OMP_WAIT_POLICY": policy, "NUMBA_NUM_THREADS": "2",
+               "SPILLBENCH_JIT_CACHE": "0"}  # both compile: cached code agrees only to round-off
+        subprocess.run([sys.executable, "-m", "benchmarks.cli", "run", "dam-break", "--preset", "martin-moyce",
+                        "--end-time", "0.1", "--quiet", "--out", str(out)], env=env, check=True,
+                       capture_output=True, text=True)
+        cfg = (out / "config.json").read_text()
+        lines = (out / "probes.csv").read_text().splitlines()
+        rows[policy] = [ln for ln in lines if ln and not ln.startswith("#")]
+        assert '"stages"' in cfg
+    assert len(rows["PASSIVE"]) > 10
+    assert rows["ACTIVE"] == rows["PASSIVE"]
