@@ -78,9 +78,8 @@ def value_key(value):
                 hashlib.sha256(np.ascontiguousarray(value).tobytes()).hexdigest())
     if isinstance(value, Dispatcher):
         key = getattr(value, KEY_ATTR, None)
-        if key is None and value.py_func.__closure__ is None:  # a plain module-level njit function
-            f = value.py_func
-            key = function_key(f)
+        if key is None and value.py_func.__closure__ is None:  # a plain numba.njit function
+            key = function_key(value.py_func, value.targetoptions)
         return key
     return None
 

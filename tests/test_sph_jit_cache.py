@@ -8,6 +8,7 @@ import subprocess
 import sys
 from enum import Enum
 
+import numba
 import numpy as np
 
 from sph import jit
@@ -98,6 +99,13 @@ def test_a_closure_over_a_jitted_function_takes_the_callee_key_and_unkeyable_cap
 
     serial, threaded = jit.njit(parallel=False)(body), jit.njit(parallel=True)(body)
     assert getattr(serial, jit.KEY_ATTR) != getattr(threaded, jit.KEY_ATTR)  # options reach the key
+    plain = numba.njit(fastmath=True)(body)  # a plain numba function captured by a keyed one
+
+    @jit.njit
+    def calls_plain(x):
+        return plain(x)
+
+    assert getattr(calls_plain, jit.KEY_ATTR) is not None and calls_plain(2.0) == 2.0
 
 
 def test_every_compiled_stage_of_a_step_is_keyed():
