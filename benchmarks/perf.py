@@ -98,12 +98,13 @@ def _in_subprocess(args: list[str]) -> dict:
 
 
 #: The DualSPHysics-example variants of each dp: (label, float32, environment).
+_PASSIVE, _ACTIVE = {"OMP_WAIT_POLICY": "PASSIVE"}, {"OMP_WAIT_POLICY": "ACTIVE"}  # whatever the caller's
 DSPH_VARIANTS = (
-    ("cold", False, {}),
-    ("warm", False, {}),
-    ("cold-active", False, {"OMP_WAIT_POLICY": "ACTIVE"}),
-    ("warm-active", False, {"OMP_WAIT_POLICY": "ACTIVE"}),
-    ("float32", True, {}),
+    ("cold", False, _PASSIVE),
+    ("warm", False, _PASSIVE),
+    ("cold-active", False, _ACTIVE),
+    ("warm-active", False, _ACTIVE),
+    ("float32", True, _PASSIVE),
 )
 
 
