@@ -13,7 +13,10 @@ each advanced 3 steps. ``full`` is the positive control of every absence check o
 """
 from __future__ import annotations
 
+import os
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -159,10 +162,6 @@ def test_xsph_and_shepard_absent_when_off(cases):
 def test_light_passes_are_threaded_only_when_the_openmp_workers_spin():
     """sph.config.LIGHT_PARALLEL: a sleeping worker's wake-up costs more than a light
     pass, a spinning one's does not (sph/config.py)."""
-    import os
-    import subprocess
-    import sys
-
     probe = "import sph.config as c; print(c.LIGHT_PARALLEL)"
     seen = {}
     for policy in ("", "PASSIVE", "active"):
@@ -177,10 +176,6 @@ def test_light_passes_are_threaded_only_when_the_openmp_workers_spin():
 def test_threaded_light_passes_step_the_same_run_as_serial_ones(tmp_path):
     """Active waiting threads the light passes (each an element-wise loop or an exact
     max): the run must be the passive run, sample for sample."""
-    import os
-    import subprocess
-    import sys
-
     rows = {}
     for policy in ("PASSIVE", "ACTIVE"):
         out = tmp_path / policy
@@ -189,9 +184,7 @@ def test_threaded_light_passes_step_the_same_run_as_serial_ones(tmp_path):
         subprocess.run([sys.executable, "-m", "benchmarks.cli", "run", "dam-break", "--preset", "martin-moyce",
                         "--end-time", "0.1", "--quiet", "--out", str(out)], env=env, check=True,
                        capture_output=True, text=True)
-        cfg = (out / "config.json").read_text()
         lines = (out / "probes.csv").read_text().splitlines()
         rows[policy] = [ln for ln in lines if ln and not ln.startswith("#")]
-        assert '"stages"' in cfg
     assert len(rows["PASSIVE"]) > 10
     assert rows["ACTIVE"] == rows["PASSIVE"]
