@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from geometry.particles import points_in_polygon
+
 
 @dataclass
 class Health:
@@ -60,12 +62,10 @@ class HealthCheck:
                  wall_lines, open_lines, width: float = 0.0):
         """`width` > 0: a 3D slice 0 <= y <= width between side walls (positions x, y, z);
         fluid beyond either side wall counts as through the wall too."""
-        from matplotlib.path import Path as MplPath
-
         self.width = float(width)
         self.rho0 = rho0
         self.limit = max_density_deviation
-        self.container = MplPath(np.asarray(container)) if container is not None else None
+        self.container = np.asarray(container, dtype=float) if container is not None else None
         self.wall_segs = _segments(wall_lines)
         self.open_segs = _segments(open_lines)
 
@@ -105,7 +105,7 @@ class HealthCheck:
             return np.zeros(0, dtype=int), np.zeros(0)
         pts = pos[[0, -1]].T  # the x-z section (2D rows x, z; 3D rows x, y, z)
         depth = np.full(pos.shape[1], -np.inf)  # -inf: not behind a wall
-        outside = np.nonzero(~self.container.contains_points(pts, radius=1e-12))[0]
+        outside = np.nonzero(~points_in_polygon(self.container, pts[:, 0], pts[:, 1]))[0]
         if outside.size:
             d_wall = _distance_to_segments(pts[outside], self.wall_segs)
             walled = d_wall < _distance_to_segments(pts[outside], self.open_segs)

@@ -28,21 +28,48 @@ def _to_xyz(rows: np.ndarray) -> np.ndarray:
     return out
 
 
+def _vtk_array(name: str, values: np.ndarray):
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+
+    arr = numpy_to_vtk(np.ascontiguousarray(values), deep=True)
+    arr.SetName(name)
+    return arr
+
+
 def write_vtp(path: Path, state, n: int) -> Path:
-    """Write the first n particles of `state` to `path` (atomic)."""
-    import pyvista as pv
+    """Write the first n particles of `state` to `path` (atomic): a VTK XML PolyData
+    with one vertex cell per particle (so ParaView and pyvista draw them as points)
+    and the point arrays above, binary, through VTK's own writer. VTK's modules are
+    imported directly: pyvista (which wraps the same writer) costs about a second of
+    imports per run, more than the whole stepping of a small run's frames."""
+    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
 
     path = Path(path)
-    cloud = pv.PolyData(_to_xyz(state["pos"][:, :n]))
-    cloud.point_data["kind"] = np.ascontiguousarray(state["kind"][:n])
-    cloud.point_data["velocity"] = _to_xyz(state["vel"][:, :n])
-    cloud.point_data["density"] = np.ascontiguousarray(state["rho"][:n])
-    cloud.point_data["pressure"] = np.ascontiguousarray(state["press"][:n])
-    cloud.point_data["mass"] = np.ascontiguousarray(state["mass"][:n])
+    points = vtkPoints()
+    points.SetData(numpy_to_vtk(_to_xyz(state["pos"][:, :n]), deep=True))
+    verts = vtkCellArray()
+    ids = np.arange(n + 1, dtype=np.int64)
+    verts.SetData(numpy_to_vtkIdTypeArray(ids, deep=True), numpy_to_vtkIdTypeArray(ids[:n], deep=True))
+    cloud = vtkPolyData()
+    cloud.SetPoints(points)
+    cloud.SetVerts(verts)
+    data = cloud.GetPointData()
+    data.AddArray(_vtk_array("kind", state["kind"][:n]))
+    data.AddArray(_vtk_array("velocity", _to_xyz(state["vel"][:, :n])))
+    for name, key in (("density", "rho"), ("pressure", "press"), ("mass", "mass")):
+        data.AddArray(_vtk_array(name, state[key][:n]))
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".vtp")
     os.close(fd)
     try:
-        cloud.save(tmp, binary=True)
+        writer = vtkXMLPolyDataWriter()
+        writer.SetFileName(tmp)
+        writer.SetInputData(cloud)
+        writer.SetDataModeToBinary()
+        if writer.Write() != 1:
+            raise OSError(f"VTK could not write {path}")
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
