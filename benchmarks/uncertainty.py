@@ -14,8 +14,9 @@ s the sample standard deviation of the batch means b_i. Batches much longer than
 series' correlation time make the b_i independent; with batches as long as the
 oscillation's period, SE is an order-of-magnitude estimate, not a precise one.
 
-Nothing here feeds a run's numbers (`benchmarks.matrix_make.SOURCES`): tests and the
-report use it to say how far a window mean can be trusted.
+Nothing here feeds a run's numbers (it is not in `benchmarks.matrix_make.SOURCES`): the
+ci jump's validation test (`tests/test_validation_jump.py`) uses it to say how far a
+window mean can be trusted. The report does not show it yet.
 """
 from __future__ import annotations
 
