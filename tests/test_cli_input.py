@@ -31,6 +31,8 @@ CASES = [
     (["run", "dam-break", "--set", "wet_bed_depth=0.5"], "wet_bed_depth=0.5"),
     (["run", "hydrostatic", "--set", "water_depth=2"], "water_depth=2.0"),
     (["run", "hydrostatic", "--set", "tank_length=nan"], "tank_length='nan'"),
+    (["run", "hydraulic-jump", "--preset", "case-10", "--set", "channel_height=0.2"],
+     "channel_height=0.2"),
     (["matrix", "no-such-matrix"], "matrix='no-such-matrix'"),
 ]
 

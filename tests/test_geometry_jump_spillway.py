@@ -564,3 +564,19 @@ def test_spillway_invalid_arguments(monkeypatch, override, field):
     monkeypatch.setattr(sw, "build_scene_model", _no_gmsh)
     with pytest.raises(ValueError, match=rf"^{re.escape(field)}(?!\w)"):
         build_spillway_chute(**override)
+
+
+def test_jump_scene_channel_height_reaches_the_geometry():
+    """The scene's `channel_height` sets where the atmosphere begins (0: twice d2)."""
+    from benchmarks.scenes import get_scene
+    from benchmarks.scenes.base import resolve
+    from benchmarks.scenes.sph_options import SPH_PARAMS
+
+    scene = get_scene("hydraulic-jump")
+    for sets, expected in (({}, 2 * 0.257), ({"channel_height": "0.771"}, 0.771)):
+        spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset="case-10", sets=sets,
+                       resolution="ci", dp=None, end_time=None)
+        g = scene.build_geometry(spec.params, None)
+        assert g.parameters["derived"]["channel_height"] == pytest.approx(expected, rel=1e-12)
+        tops = [p[1] for b in pieces(g, "atmosphere") for p in b.points]
+        assert max(tops) == pytest.approx(expected, rel=1e-12)

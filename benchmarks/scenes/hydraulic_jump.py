@@ -100,6 +100,8 @@ PARAMS = (
     Param("gate_lip", str, "round", doc="tank layout: the gate's lip, round (the flume's gate, a "
           "semicircle 0.3 m across: no contraction) or flat (a 0.025 m plate, Cc 0.61)",
           choices=("round", "flat")),
+    Param("channel_height", float, 0.0, "m", "channel walls' height above the bed, where the "
+          "atmosphere begins; 0: twice the tailwater level", lo=0.0, hi=10.0),
     Param("toe_distance", float, 1.5, "m", "expected toe position downstream of x = 0", lo=0.1, hi=50.0),
     Param("end_time", float, 8.0, "s", "simulated time", lo=0.0, hi=1.0e4, lo_open=True),
     Param("window", float, 3.0, "s", "the statistics are taken over the last window seconds",
@@ -156,6 +158,9 @@ class HydraulicJump(Scene):
             fail("window", p["window"], f"< end_time = {p['end_time']:g} s")
         if self.tailwater(p) <= self.flow(p)[0]:
             fail("d2", p["d2"], f"> d1 = {self.flow(p)[0]:g} m (a jump needs a deeper tailwater)")
+        if p["channel_height"] and p["channel_height"] <= self.tailwater(p):
+            fail("channel_height", p["channel_height"],
+                 f"0 (twice the tailwater) or > the tailwater level d2 = {self.tailwater(p):g} m")
 
     def reference_depth(self, p):
         return self.tailwater(p)
@@ -182,7 +187,7 @@ class HydraulicJump(Scene):
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
             gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
             toe_distance=p["toe_distance"], tailwater=p["tailwater"],
-            width=c.width if c else None, profile_stations=PROFILE_STATIONS, out_dir=out_dir)
+            channel_height=p["channel_height"] or None, width=c.width if c else None, profile_stations=PROFILE_STATIONS, out_dir=out_dir)
 
     def end_time(self, p):
         return p["end_time"]
