@@ -41,6 +41,8 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("verlet_euler_every", int, 40, "steps", "Verlet: an Euler step every N steps", lo=1, hi=10000),
     Param("cfl", float, 0.2, doc="Courant coefficient Ct (thesis 3.42)", lo=0.0, hi=1.0, lo_open=True),
     Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
+    Param("no_slip", bool, True, doc="Adami walls: no-slip (the wall's extrapolated velocity in the "
+          "viscous terms) or free slip (false)"),
     Param("float32", bool, False, doc="single-precision particle arrays"),
     Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
           "length in held depths (sph.open_boundaries); 0: none", lo=0.0, hi=20.0),
@@ -65,7 +67,7 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     c0 = options["c0"] or options["c0_coefficient"] * reference_velocity
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
-        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "float32",
+        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "no_slip", "float32",
         "outlet_sponge")}
     dim, width = 2, 0.0
     if options.get("width3d", 0.0) > 0.0:
