@@ -43,8 +43,13 @@ def test_reservoir_level_held_over_the_crest(chute):
 
 def test_crest_and_toe_carry_the_same_flow(chute):
     """Continuity down the chute over the window: no water lost on the way (the chute
-    holds little water, so the storage change is small), within 2 %."""
-    q_crest, q_toe = chute["metrics"]["Q_crest"]["value"], chute["metrics"]["Q_toe"]["value"]
+    holds little water, so the storage change is small), within 2 %. The flows are the
+    counted ones (the particles through each section every step, time-integrated), as in
+    the jump's balance (`benchmarks.metrics.balance_flows`): the flows sampled every
+    output interval alias the surface waves -- two runs of this code, 2026-12-21, gave
+    sampled Q_toe / Q_crest +1.8 % and -2.8 %, counted +0.4 % and -1.2 %."""
+    m = chute["metrics"]
+    q_crest, q_toe = m["Q_crest_count"]["value"], m["Q_toe_count"]["value"]
     assert abs(q_toe / q_crest - 1.0) <= 0.02, (q_crest, q_toe)
 
 
