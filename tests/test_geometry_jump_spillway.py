@@ -567,14 +567,13 @@ def test_spillway_invalid_arguments(monkeypatch, override, field):
 
 
 def test_jump_scene_channel_height_reaches_the_geometry():
-    """The scene's `channel_height` sets where the atmosphere begins (0: 2 d2, 3 d2 from
-    Fr1 3.5 on: case 5 keeps 2 d2, case 10 gets 3 d2)."""
+    """The scene's `channel_height` sets where the atmosphere begins (0: 3 d2)."""
     from benchmarks.scenes import get_scene
     from benchmarks.scenes.base import resolve
     from benchmarks.scenes.sph_options import SPH_PARAMS
 
     scene = get_scene("hydraulic-jump")
-    for preset, sets, expected in (("case-5", {}, 2 * 0.187), ("case-10", {}, 3 * 0.257),
+    for preset, sets, expected in (("case-5", {}, 3 * 0.187), ("case-10", {}, 3 * 0.257),
                                    ("case-10", {"channel_height": "0.6"}, 0.6)):
         spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset=preset, sets=sets,
                        resolution="ci", dp=None, end_time=None)

@@ -80,7 +80,7 @@ BALANCE_TOLERANCE = 0.02  # |Q_up - Q_down - dV/dt| / q: continuity between the 
 STEADY_BAND = 0.05  # quasi-steady: the toe within 5 % of the toe distance of its mean
 PROFILE_STATIONS = 320
 ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller length is unknown
-HIGH_FROUDE = 3.5  # from this Fr1 on, the channel's default headroom is 2 d2 (not d2)
+HEADROOM = 2.0  # the channel's default height is (1 + HEADROOM) d2
 MIN_SPECTRUM_SAMPLES = 8  # st_fs: NaN with fewer samples in the window
 
 PARAMS = (
@@ -102,7 +102,7 @@ PARAMS = (
           "semicircle 0.3 m across: no contraction) or flat (a 0.025 m plate, Cc 0.61)",
           choices=("round", "flat")),
     Param("channel_height", float, 0.0, "m", "channel walls' height above the bed, where the "
-          "atmosphere begins; 0: 2 d2, or 3 d2 for Fr1 >= 3.5", lo=0.0, hi=10.0),
+          "atmosphere begins; 0: three times the tailwater level", lo=0.0, hi=10.0),
     Param("toe_distance", float, 1.5, "m", "expected toe position downstream of x = 0", lo=0.1, hi=50.0),
     Param("end_time", float, 8.0, "s", "simulated time", lo=0.0, hi=1.0e4, lo_open=True),
     Param("window", float, 3.0, "s", "the statistics are taken over the last window seconds",
@@ -155,16 +155,15 @@ class HydraulicJump(Scene):
         return p["gate_opening"] if _case(p) is not None else p["d1"]
 
     def channel_height(self, p) -> float:
-        """Where the atmosphere begins [m]: given, or a headroom above the tailwater of d2
-        (Fr1 < 3.5) or 2 d2 (Fr1 >= 3.5). interFoam loses to the atmosphere patch what
-        its roller throws past the top (SPH's particles fall back), so the top must stay
-        clear of the splash: at ci, case 5 (Fr1 3.19) closes its balance to 1.1 % of q
-        under a 2 d2 top, case 10 (Fr1 5.1) lost 61 % of q there and 0.3 % under 3 d2
+        """Where the atmosphere begins [m]: given, or 3 d2 (a headroom of 2 d2 above the
+        tailwater). interFoam loses to the atmosphere patch what its roller throws past
+        the top (SPH's particles fall back), so the top must stay clear of the splash.
+        Measured at ci under a 2 d2 top: case 10 lost 61 % of q through it (8 s), case 5
+        6.1 % (12 s; 1.1 % in 5 s); under 3 d2: case 10 0.3 % (8 s), case 5 0.6 % (5 s)
         (2026-12-20/21)."""
         if p["channel_height"]:
             return p["channel_height"]
-        d1, v1, _ = self.flow(p)
-        return (3.0 if froude(v1, d1) >= HIGH_FROUDE else 2.0) * self.tailwater(p)
+        return (1.0 + HEADROOM) * self.tailwater(p)
 
     def check(self, p):
         if p["window"] >= p["end_time"]:
