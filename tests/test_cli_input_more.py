@@ -259,3 +259,17 @@ def test_result_line_with_an_unmeasured_metric():
     assert line == "not measured m (reference 0.31) error not measured / tolerance 0.1 FAIL"
     assert _metric_line({"value": 0.2, "reference": None, "error": None, "unit": "m",
                          "tolerance": None, "passed": None}) == "0.2 m"
+
+
+@pytest.mark.parametrize("value, expected", [("true", True), ("false", False)])
+def test_no_slip_option_reaches_the_solver_config(value, expected):
+    """`--set no_slip=false` gives Adami walls free slip (sph.config.SolverConfig.no_slip);
+    the checkpoint fingerprint tells the two apart, so a run cannot resume the other."""
+    scene = get_scene("hydraulic-jump")
+    spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset="case-5",
+                   sets=parse_sets([f"no_slip={value}"]), resolution="ci", dp=None, end_time=None)
+    config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
+    assert config.no_slip is expected and config.wall.value == "adami"
+    other = sph_config(dict(spec.solver_options, no_slip=not expected), dp=spec.dp,
+                       reference_velocity=scene.reference_velocity(spec.params))
+    assert fingerprint(config, spec.output_interval) != fingerprint(other, spec.output_interval)

@@ -172,7 +172,7 @@ class HydraulicJump(Scene):
             fail("d2", p["d2"], f"> d1 = {self.flow(p)[0]:g} m (a jump needs a deeper tailwater)")
         if p["channel_height"] and p["channel_height"] <= self.tailwater(p):
             fail("channel_height", p["channel_height"],
-                 f"0 (twice the tailwater) or > the tailwater level d2 = {self.tailwater(p):g} m")
+                 f"0 (three times the tailwater) or > the tailwater level d2 = {self.tailwater(p):g} m")
 
     def reference_depth(self, p):
         return self.tailwater(p)
@@ -199,7 +199,8 @@ class HydraulicJump(Scene):
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
             gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
             toe_distance=p["toe_distance"], tailwater=p["tailwater"],
-            channel_height=self.channel_height(p), width=c.width if c else None, profile_stations=PROFILE_STATIONS, out_dir=out_dir)
+            channel_height=self.channel_height(p), width=c.width if c else None,
+            profile_stations=PROFILE_STATIONS, out_dir=out_dir)
 
     def end_time(self, p):
         return p["end_time"]

@@ -67,8 +67,8 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     c0 = options["c0"] or options["c0_coefficient"] * reference_velocity
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
-        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "no_slip", "float32",
-        "outlet_sponge")}
+        "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "no_slip",
+        "float32", "outlet_sponge")}
     dim, width = 2, 0.0
     if options.get("width3d", 0.0) > 0.0:
         ny = int(round(options["width3d"] / dp))
