@@ -11,6 +11,9 @@ import pytest
 import geometry.hydraulic_jump as hj
 import geometry.spillway as sw
 from benchmarks.analytic import belanger_d2, wes_ogee_profile, wes_tangent_point
+from benchmarks.scenes import get_scene
+from benchmarks.scenes.base import resolve
+from benchmarks.scenes.sph_options import SPH_PARAMS
 from geometry.hydraulic_jump import build_hydraulic_jump
 from geometry.model import BoundaryKind, RegionKind
 from geometry.particles import ParticleKind, points_in_polygon, sample_particles
@@ -568,10 +571,6 @@ def test_spillway_invalid_arguments(monkeypatch, override, field):
 
 def test_jump_scene_channel_height_reaches_the_geometry():
     """The scene's `channel_height` sets where the atmosphere begins (0: 3 d2)."""
-    from benchmarks.scenes import get_scene
-    from benchmarks.scenes.base import resolve
-    from benchmarks.scenes.sph_options import SPH_PARAMS
-
     scene = get_scene("hydraulic-jump")
     for preset, sets, expected in (("case-5", {}, 3 * 0.187), ("case-10", {}, 3 * 0.257),
                                    ("case-10", {"channel_height": "0.6"}, 0.6)):
