@@ -5,6 +5,7 @@ entry), so both are judged by the same metric code.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from pathlib import Path
 
@@ -117,10 +118,11 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
     from foam_cases import run_case  # noqa: PLC0415
 
     o = spec.solver_options
+    bands = foam_bands(spec.scene.mesh_bands(spec.params), o)
     res = run_case(geometry, cell_size=spec.dp * o.get("cell_factor", 1.0), end_time=spec.end_time,
                    output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],
                    max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress,
-                   style=o.get("mesh", "auto"),
+                   style=o.get("mesh", "auto"), bands=bands,
                    settings={"outlet_sponge": o.get("outlet_sponge", 0.0),
                              "turbulence": o.get("turbulence", "laminar")})
     rec = _base_record(spec)
@@ -133,13 +135,28 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
         "monitors": {"max_courant": d["max_courant"], **(d.get("monitors") or {})},
         "mesh": {"cell_size": d["cell_size"], "n_cells": d["n_cells"], "patch_faces": d["patch_faces"]},
         "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"],
-                            "mesh": o.get("mesh", "auto"),
+                            "mesh": o.get("mesh", "auto"), "bands": [list(b) for b in bands],
                             "outlet_sponge": o.get("outlet_sponge", 0.0),
                             "turbulence": o.get("turbulence", "laminar")},
         "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],
                   "geometry": f"geometry/{geometry.scene}.msh"},
     })
     return rec
+
+
+def foam_bands(levels: tuple[float | None, float | None],
+               options: dict) -> tuple[tuple[float, float], ...]:
+    """The scene's (jet_top, water_top) levels and the options' cell height factors as
+    `foam_cases.mesh` bands ((z_top, factor), ...): jet_cell_factor below jet_top, 1 up to
+    water_top, air_cell_factor above; a band whose factor is 1 is left out."""
+    jet_top, water_top = levels
+    jet, air = options.get("jet_cell_factor", 1.0), options.get("air_cell_factor", 1.0)
+    bands = []
+    if jet_top is not None and jet != 1.0:
+        bands.append((jet_top, jet))
+    if water_top is not None and air != 1.0:
+        bands += [(water_top, 1.0), (math.inf, air)]
+    return tuple(bands)
 
 
 def _children_peak_mb() -> float:

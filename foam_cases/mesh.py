@@ -237,9 +237,40 @@ def _ends(bounds: list[BoundarySpec]) -> np.ndarray:
     return np.array([p for b in bounds for seg in b.segments for p in seg], float)
 
 
-def _make_transfinite(cell_size: float) -> None:
+def check_bands(bands) -> tuple[tuple[float, float], ...]:
+    """Vertical bands as ((z_top, factor), ...) with z_top increasing and factor > 0;
+    ValueError naming the entry otherwise."""
+    out = []
+    for i, band in enumerate(bands or ()):
+        try:
+            z_top, factor = (float(v) for v in band)
+        except (TypeError, ValueError):
+            raise ValueError(f"bands[{i}] = {band!r}: must be a pair (z_top [m], cell height "
+                             "factor)") from None
+        if math.isnan(z_top) or not (math.isfinite(factor) and factor > 0):
+            raise ValueError(f"bands[{i}] = {band!r}: z_top must be a number (inf: up to "
+                             "the top) and the factor finite and > 0")
+        if out and z_top <= out[-1][0]:
+            raise ValueError(f"bands[{i}]: z_top {z_top!r} must be above the previous band's "
+                             f"{out[-1][0]!r}")
+        out.append((z_top, factor))
+    return tuple(out)
+
+
+def band_factor(bands: tuple[tuple[float, float], ...], z: float) -> float:
+    """The cell height factor at level z: that of the first band whose top is above z
+    (1 above the last band's top)."""
+    for z_top, factor in bands:
+        if z < z_top:
+            return factor
+    return 1.0
+
+
+def _make_transfinite(cell_size: float, bands: tuple[tuple[float, float], ...] = ()) -> None:
     """Every curve split into round(length / cell_size) (>= 1) equal cells, every
-    surface transfinite (the pieces are rectangles with 4 corners)."""
+    surface transfinite (the pieces are rectangles with 4 corners). With `bands`, a
+    vertical curve (the pieces are cut at the band tops, so each lies in one band) gets
+    cells of height cell_size * its band's factor instead."""
     import gmsh
 
     geo = gmsh.model.geo
@@ -247,7 +278,10 @@ def _make_transfinite(cell_size: float) -> None:
         (_, a), (_, b) = gmsh.model.getBoundary([(1, c)], oriented=False)
         pa = gmsh.model.getValue(0, abs(a), [])
         pb = gmsh.model.getValue(0, abs(b), [])
-        n = max(1, int(round(math.dist(pa, pb) / cell_size)))
+        size = cell_size
+        if bands and abs(pa[0] - pb[0]) <= 1e-9 * max(1.0, abs(pa[0])):  # gmsh y = scene z
+            size = cell_size * band_factor(bands, 0.5 * (pa[1] + pb[1]))
+        n = max(1, int(round(math.dist(pa, pb) / size)))
         geo.mesh.setTransfiniteCurve(c, n + 1)
     for _, s in gmsh.model.getEntities(2):
         geo.mesh.setTransfiniteSurface(s)
@@ -268,7 +302,8 @@ def _group_entities(dim: int) -> dict[int, str]:
 
 def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: float,
                        thickness: float | None = None,
-                       style: MeshStyle | None = None) -> ExtrudedMesh:
+                       style: MeshStyle | None = None,
+                       bands: tuple[tuple[float, float], ...] = ()) -> ExtrudedMesh:
     """Mesh the scene with quads of size `cell_size`, extrude one layer of `thickness`
     (default `cell_size`) in y, write MSH 2.2 to `path` (atomically).
 
@@ -277,6 +312,12 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     bed (`foam_cases.bed_mesh.bed_layout`), else UNSTRUCTURED; BED (bed-following,
     non-orthogonal: interFoam v1912 blows up on it) only when asked for; asking for
     STRUCTURED, STAIRCASE or BED on other shapes is a ValueError.
+
+    bands ((z_top, factor), ...; structured meshes only): vertical grading -- below the
+    first z_top the cells are cell_size * factor high, and so on up, cell_size above the
+    last top (the cells stay cell_size long in x). The regions are cut at every z_top so
+    that each piece lies in one band; e.g. finer cells across a thin jet and taller ones
+    in the air above a channel's water.
     """
     import gmsh
 
@@ -288,11 +329,19 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
         raise ValueError(f"thickness must be > 0, got {thickness!r}")
     if style is not None and not isinstance(style, MeshStyle):
         style = mesh_style(style)
+    bands = check_bands(bands)
     regions, bounds = _specs(geometry)
-    split = rectangle_pieces(regions, _ends(bounds)) if style in (None, MeshStyle.STRUCTURED) \
+    cuts = _ends(bounds)
+    if bands:
+        x0 = float(cuts[:, 0].min())
+        cuts = np.concatenate([cuts, [(x0, z) for z, _ in bands if math.isfinite(z)]])
+    split = rectangle_pieces(regions, cuts) if style in (None, MeshStyle.STRUCTURED) \
         else None
     if style == MeshStyle.STRUCTURED and split is None:
         raise ValueError(f"scene {geometry.scene!r}: style structured needs rectilinear regions")
+    if bands and split is None:
+        raise ValueError(f"scene {geometry.scene!r}: vertical bands need a structured mesh "
+                         "(rectilinear regions)")
     stair = style == MeshStyle.STAIRCASE or (style is None and split is None
                                               and bed_layout(geometry) is not None)
     if stair:  # the default for a channel over a curved bed (see the module docstring)
@@ -327,7 +376,7 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
         base = sorted(surf_name)
         geo = gmsh.model.geo
         if used in (MeshStyle.STRUCTURED, MeshStyle.STAIRCASE):
-            _make_transfinite(float(cell_size))
+            _make_transfinite(float(cell_size), bands)
         for s in base:
             geo.mesh.setRecombine(2, s)
         gmsh.option.setNumber("Mesh.Algorithm", 8)  # Frontal-Delaunay for quads

@@ -49,8 +49,8 @@ from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
 from foam_cases.initial import cell_centres, hydrostatic_p_rgh, region_fields
-from foam_cases.mesh import FoamMesh, check_supported, count_cells, mesh_style, patch_type, \
-    read_points, set_patch_types, write_extruded_msh
+from foam_cases.mesh import FoamMesh, check_bands, check_supported, count_cells, mesh_style, \
+    patch_type, read_points, set_patch_types, write_extruded_msh
 from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
     write_line_sampling
 from foam_cases.probes import ProbePlan, collect_series, function_objects, line_specs, \
@@ -100,16 +100,19 @@ class FoamResult:
 
 
 def build_mesh(geometry: SceneGeometry, case_dir: str | Path, *, cell_size: float,
-               thickness: float | None = None, style: str | None = None) -> FoamMesh:
+               thickness: float | None = None, style: str | None = None,
+               bands: tuple[tuple[float, float], ...] = ()) -> FoamMesh:
     """Mesh the scene into ``case_dir/constant/polyMesh`` (gmsh -> gmshToFoam -> types).
-    style: the `foam_cases.mesh.MeshStyle` name (None / "auto": by the scene's shape).
+    style: the `foam_cases.mesh.MeshStyle` name (None / "auto": by the scene's shape);
+    bands: vertical grading of a structured mesh (`foam_cases.mesh.write_extruded_msh`).
 
     gmshToFoam needs a system/controlDict; a minimal one is written if absent (the
     case writer replaces it). FoamRunError when gmshToFoam fails or is missing.
     """
     case_dir = Path(case_dir)
     ext = write_extruded_msh(geometry, case_dir / "gmsh" / f"{geometry.scene}.msh",
-                             cell_size=cell_size, thickness=thickness, style=style)
+                             cell_size=cell_size, thickness=thickness, style=style,
+                             bands=bands)
     control = case_dir / "system" / "controlDict"
     if not control.exists():
         write_foam_file(control, {"application": "interFoam", "startFrom": "startTime",
@@ -226,7 +229,8 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
              output_interval: float, out_dir: str | Path, n_procs: int = 1,
              max_co: float = 0.5, extra: Mapping[str, Mapping[str, Any]] | None = None,
              timeout_s: float | None = None, settings: Mapping[str, Any] | None = None,
-             progress: bool = False, style: str | None = None) -> FoamResult:
+             progress: bool = False, style: str | None = None,
+             bands: tuple[tuple[float, float], ...] = ()) -> FoamResult:
     """Run `geometry` with interFoam; write ``out_dir/probes.csv`` and keep the case in
     ``out_dir/case`` (replaced if it exists).
 
@@ -239,10 +243,17 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     progress: a status line on stderr every few seconds while interFoam runs.
     style: the mesh style (`foam_cases.mesh.MeshStyle` name; None / "auto": structured
     for rectilinear scenes, staircase for a channel over a curved bed).
+    bands: ((z_top, factor), ...), vertical grading of a structured mesh: cells
+    cell_size * factor high below each z_top (`foam_cases.mesh.write_extruded_msh`).
     """
     check_supported(geometry)
     mesh_style(style)  # a bad name fails here, before any meshing
+    bands = check_bands(bands)
     gate = gate_of(geometry, cell_size)  # NotImplementedError before any meshing
+    if bands and gate is not None:
+        raise NotImplementedError(f"scene {geometry.scene!r}: vertical mesh bands with a lifting "
+                                  "gate (its rows are cut on the uniform mesh); run it without "
+                                  "bands")
     s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
                      n_procs=n_procs, **dict(settings or {}))
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
@@ -269,16 +280,19 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
 
     mesh = None
     try:
-        mesh = build_mesh(geometry, case, cell_size=cell_size, style=style)
+        mesh = build_mesh(geometry, case, cell_size=cell_size, style=style, bands=bands)
         plan = plan_probes(geometry, cell_size=cell_size, thickness=mesh.thickness)
+        tallest = cell_size * max([1.0] + [factor for _, factor in bands])
         sections = plan_sections(geometry, read_points(case), cell_size=cell_size,
-                                 thickness=mesh.thickness) if plan.flows else SectionPlan()
+                                 thickness=mesh.thickness, max_cell_height=tallest) \
+            if plan.flows else SectionPlan()
         sponge = outlet_sponge(geometry, mesh, s)
         files = case_files(geometry, mesh, s, function_objects(plan), gate, sections, sponge)
         write_case(case, files, extra)
         _write_json(case / "spillbench.json", {
             "scene": geometry.scene, "parameters": geometry.parameters,
-            "cell_size": cell_size, "settings": asdict(s), "extra": extra or {},
+            "cell_size": cell_size, "bands": [list(b) for b in bands], "settings": asdict(s),
+            "extra": extra or {},
             "n_cells": mesh.n_cells, "patches": mesh.patch_types,
             "zones": {k: v.value for k, v in mesh.zones.items()},
             "probe_columns": plan.names, **sections.meta(), "versions": _versions(),

@@ -114,13 +114,14 @@ def _unique(values: np.ndarray, tol: float) -> np.ndarray:
 
 
 def plan_sections(geometry: SceneGeometry, points: np.ndarray, *, cell_size: float,
-                  thickness: float) -> SectionPlan:
+                  thickness: float, max_cell_height: float | None = None) -> SectionPlan:
     """The faceZone of every FlowSection of `geometry` on the mesh of `points` ((n, 3)
     mesh points, constant/polyMesh/points): the vertical line of points nearest the
     section's x, its faces (consecutive points on the line) whose centres lie in
     [z0, z1]. A section whose nearest line is more than a cell away, or whose line of
     points has a gap (no face edge of about a cell or less between consecutive points,
-    as on an unstructured mesh), is skipped with the reason."""
+    as on an unstructured mesh), is skipped with the reason. max_cell_height: the
+    tallest cell of a vertically graded mesh (default cell_size)."""
     for name, v in (("cell_size", cell_size), ("thickness", thickness)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
@@ -148,7 +149,7 @@ def plan_sections(geometry: SceneGeometry, points: np.ndarray, *, cell_size: flo
         if not inside.any():
             skipped[probe.name] = f"no faces on x = {x_face:g} between z = {probe.z0:g} and {probe.z1:g}"
             continue
-        if gaps.max() > 1.5 * cell_size:
+        if gaps.max() > 1.5 * (max_cell_height or cell_size):
             skipped[probe.name] = (f"the points on x = {x_face:g} are {gaps.max():g} m apart: not a "
                                    "line of faces (unstructured mesh)")
             continue

@@ -33,6 +33,10 @@ CASES = [
     (["run", "hydrostatic", "--set", "tank_length=nan"], "tank_length='nan'"),
     (["run", "hydraulic-jump", "--preset", "case-10", "--set", "channel_height=0.2"],
      "channel_height=0.2"),
+    (["run", "hydraulic-jump", "--preset", "case-5", "--set", "channel_length=1.6"],
+     "channel_length=1.6"),
+    (["run", "hydraulic-jump", "--solver", "openfoam", "--set", "jet_cell_factor=2"],
+     "jet_cell_factor='2'"),
     (["matrix", "no-such-matrix"], "matrix='no-such-matrix'"),
 ]
 

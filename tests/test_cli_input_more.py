@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from benchmarks.scenes import get_scene, parse_sets, resolve
+from benchmarks.scenes.foam_options import FOAM_PARAMS
 from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
 from sph.checkpoint import checkpoint_path, fingerprint, write_checkpoint
 
@@ -273,3 +274,17 @@ def test_no_slip_option_reaches_the_solver_config(value, expected):
     other = sph_config(dict(spec.solver_options, no_slip=not expected), dp=spec.dp,
                        reference_velocity=scene.reference_velocity(spec.params))
     assert fingerprint(config, spec.output_interval) != fingerprint(other, spec.output_interval)
+
+
+@pytest.mark.parametrize("scene, preset, sets, max_co", [
+    ("hydraulic-jump", "case-5", {}, 1.0),
+    ("dam-break", "lobovsky", {}, 1.0),
+    ("dam-break", "martin-moyce", {}, 1.0),
+    ("dam-break", "janosi", {}, 0.5),  # its bore moves 2.3 % between 0.5 and 1
+    ("spillway-chute", "vattenfall", {}, 0.5),
+    ("dam-break", "lobovsky", {"max_co": "0.3"}, 0.3),  # --set overrides the scene's own
+])
+def test_interfoam_courant_limit_per_scene(scene, preset, sets, max_co):
+    spec = resolve(get_scene(scene), solver="openfoam", solver_params=FOAM_PARAMS,
+                   preset=preset, sets=sets, resolution="ci", dp=None, end_time=None)
+    assert spec.solver_options["max_co"] == max_co

@@ -136,6 +136,28 @@ def test_extruded_msh_is_hexahedral_with_groups(tmp_path):
         "water_column", "air", "walls", "atmosphere", "front", "back"}
 
 
+def test_vertical_bands_grade_the_structured_mesh(tmp_path):
+    """Cells A/20 high below A, A/10 up to 2 A, A/4 above (A/10 long everywhere): 20 + 10
+    + 4 rows of 100 cells; the node levels are exactly those spacings."""
+    import meshio
+
+    geo = martin_moyce_geometry()
+    bands = ((A, 0.5), (2 * A, 1.0), (math.inf, 2.5))
+    ext = write_extruded_msh(geo, tmp_path / "b.msh", cell_size=A / 10, bands=bands)
+    assert ext.style == MeshStyle.STRUCTURED and (ext.n_hex, ext.n_prism) == (100 * 34, 0)
+    z = np.unique(np.round(meshio.read(tmp_path / "b.msh").points[:, 2] / A, 9))
+    expect = np.concatenate([np.linspace(0, 1, 21), np.linspace(1.1, 2, 10),
+                             np.linspace(2.25, 3, 4)])
+    np.testing.assert_allclose(z, expect, atol=1e-9)
+    with pytest.raises(ValueError, match="structured"):
+        write_extruded_msh(geo, tmp_path / "u.msh", cell_size=A / 10, bands=bands,
+                           style=MeshStyle.UNSTRUCTURED)
+    with pytest.raises(ValueError, match=r"bands\[1\].*above the previous"):
+        write_extruded_msh(geo, tmp_path / "x.msh", cell_size=A / 10, bands=((A, 0.5), (A, 2)))
+    with pytest.raises(ValueError, match=r"bands\[0\].*factor"):
+        write_extruded_msh(geo, tmp_path / "x.msh", cell_size=A / 10, bands=((A, 0.0),))
+
+
 def test_unstructured_fallback_meshes_quads(tmp_path):
     ext = write_extruded_msh(build_hydrostatic(tank_length=0.2, tank_height=0.2, water_depth=0.1),
                              tmp_path / "u.msh", cell_size=0.02, style=MeshStyle.UNSTRUCTURED)

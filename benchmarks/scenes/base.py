@@ -71,10 +71,18 @@ class Scene(ABC):
         """The spacing [m] a named resolution gives: reference_length / cells[resolution]."""
         return self.reference_length(p) / self.cells[resolution]
 
-    def solver_defaults(self, solver: str) -> dict[str, Any]:
-        """The scene's own defaults for the solver's --set parameters (e.g. a jump's SPS
-        viscosity); --set still overrides them."""
+    def solver_defaults(self, solver: str, p: dict[str, Any]) -> dict[str, Any]:
+        """The scene's own defaults for the solver's --set parameters, given the scene's
+        parameters p (e.g. a jump's SPS viscosity); --set still overrides them."""
         return {}
+
+    def mesh_bands(self, p: dict[str, Any]) -> tuple[float | None, float | None]:
+        """Levels [m] that split a structured OpenFOAM mesh into vertical bands: (jet_top,
+        water_top) -- below jet_top a thin supercritical jet, above water_top only air
+        (and the splash). None: no such band (the mesh is uniform there). The cells' heights
+        in the bands are the solver options ``jet_cell_factor`` and ``air_cell_factor``
+        times the cell size."""
+        return None, None
 
     @abstractmethod
     def build_geometry(self, p: dict[str, Any], out_dir: Path | None) -> SceneGeometry:
@@ -151,7 +159,7 @@ def resolve(scene: Scene, *, solver: str, solver_params: tuple[Param, ...], pres
     scene_sets = {k: v for k, v in sets.items() if k in own}
     params = resolve_params(scene.params, scene.presets[preset], scene_sets, scene.name)
     scene.check(params)
-    options = resolve_params(solver_params, scene.solver_defaults(solver),
+    options = resolve_params(solver_params, scene.solver_defaults(solver, params),
                              {k: v for k, v in sets.items() if k in solver_names},
                              solver)
     if dp is None:

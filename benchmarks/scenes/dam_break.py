@@ -168,6 +168,17 @@ class DamBreak(Scene):
             pressure_sensors=[(n, x, z) for n, x, z in self._sensors(p)],
             profile_stations=400, out_dir=out_dir)
 
+    def solver_defaults(self, solver: str, p) -> dict:
+        """interFoam on a dry dam break (no gate, no wet bed): maxCo = maxAlphaCo = 1, as
+        OpenFOAM's damBreak tutorial. Measured at ci (2026-12-22) against 0.5: Lobovsky's
+        four gauges within 0.001 H of RMS (1,145 steps instead of 1,948; 127 s CPU
+        instead of 206 s), Martin & Moyce's front error the same 1.86 %. The Janosi bore
+        stays at 0.5: at 1.0 its fitted speed moves by 2.3 % (1.355 -> 1.386 m/s), so
+        its time step is not converged there."""
+        if solver == "openfoam" and p["wet_bed_depth"] == 0 and p["gate_speed"] == 0:
+            return {"max_co": 1.0}
+        return {}
+
     # ---- which references apply -------------------------------------------------------
     @staticmethod
     def _is_martin_moyce(p) -> bool:

@@ -18,6 +18,12 @@ FOAM_PARAMS: tuple[Param, ...] = (
     Param("turbulence", str, "laminar", doc="laminar; smagorinsky: LES with SPH's SPS "
           "constants (Cs 0.12, filter width = cell size); kOmegaSST: RANS (foam_cases.turbulence)",
           choices=("laminar", "smagorinsky", "kOmegaSST")),
+    Param("jet_cell_factor", float, 1.0, doc="structured mesh: cell height / cell size in the "
+          "scene's jet band (the jump: below twice the inflow depth; Scene.mesh_bands)",
+          lo=0.125, hi=1.0),
+    Param("air_cell_factor", float, 2.0, doc="structured mesh: cell height / cell size in the "
+          "scene's air band (the jump: above 1.5 d2; Scene.mesh_bands); 1: uniform",
+          lo=1.0, hi=8.0),
     Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
           "length in held depths (geometry.sponge, as SPH's); 0: none", lo=0.0, hi=20.0),
 )

@@ -81,6 +81,8 @@ STEADY_BAND = 0.05  # quasi-steady: the toe within 5 % of the toe distance of it
 PROFILE_STATIONS = 320
 ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller length is unknown
 HEADROOM = 2.0  # the channel's default height is (1 + HEADROOM) d2
+JET_BAND = 2.0  # interFoam's jet band: below JET_BAND x the inflow depth (mesh_bands)
+WATER_BAND = 1.5  # interFoam's air band: above WATER_BAND x d2 (mesh_bands)
 MIN_SPECTRUM_SAMPLES = 8  # st_fs: NaN with fewer samples in the window
 
 PARAMS = (
@@ -103,6 +105,8 @@ PARAMS = (
           choices=("round", "flat")),
     Param("channel_height", float, 0.0, "m", "channel walls' height above the bed, where the "
           "atmosphere begins; 0: three times the tailwater level", lo=0.0, hi=10.0),
+    Param("channel_length", float, 0.0, "m", "x = 0 to the outlet; 0: the geometry's default, "
+          "max(3.2 m (the flume), toe_distance + 8 d2)", lo=0.0, hi=100.0),
     Param("toe_distance", float, 1.5, "m", "expected toe position downstream of x = 0", lo=0.1, hi=50.0),
     Param("end_time", float, 8.0, "s", "simulated time", lo=0.0, hi=1.0e4, lo_open=True),
     Param("window", float, 3.0, "s", "the statistics are taken over the last window seconds",
@@ -173,6 +177,11 @@ class HydraulicJump(Scene):
         if p["channel_height"] and p["channel_height"] <= self.tailwater(p):
             fail("channel_height", p["channel_height"],
                  f"0 (three times the tailwater) or > the tailwater level d2 = {self.tailwater(p):g} m")
+        shortest = p["toe_distance"] + 2.0 * self.tailwater(p)
+        if p["channel_length"] and p["channel_length"] < shortest:
+            fail("channel_length", p["channel_length"],
+                 f"0 (the default) or >= toe_distance + 2 d2 = {shortest:g} m"
+                 + (" plus the weir's length" if p["tailwater"] == "weir" else ""))
 
     def reference_depth(self, p):
         return self.tailwater(p)
@@ -186,9 +195,25 @@ class HydraulicJump(Scene):
         """The fastest water of a jump: q over the inflow depth (or the gate opening)."""
         return self.flow(p)[2] / self.reference_length(p)
 
-    def solver_defaults(self, solver: str) -> dict:
-        """Issue 4: laminar + SPS turbulence and walls that do not throttle the flow."""
-        return {"viscosity": "laminar_sps", "wall": "adami"} if solver == "sph" else {}
+    def solver_defaults(self, solver: str, p) -> dict:
+        """SPH (issue 4): laminar + SPS turbulence and walls that do not throttle the flow.
+        interFoam: maxCo = maxAlphaCo = 1 (OpenFOAM's damBreak tutorial's). At 0.5 the
+        jump's step was held by the air over the roller (6-7.5 m/s against 3.6 m/s in the
+        water; the interface Courant number stayed under 0.45): case 5 at ci took 6,967
+        steps for 5 s, 2,678 at 1.0, with d1 at the toe 0.0446 / 0.0467 m and d2, Q_down
+        within the 5 s window's run-to-run spread (2026-12-22, README)."""
+        if solver == "sph":
+            return {"viscosity": "laminar_sps", "wall": "adami"}
+        return {"max_co": 1.0} if solver == "openfoam" else {}
+
+    def mesh_bands(self, p) -> tuple[float | None, float | None]:
+        """The jet below twice the inflow depth (inflow layout), the water and its roller
+        below WATER_BAND d2 (the tailwater's sloshing, 3-5 cm std in interFoam at ci for
+        case 5, stays under it), air above. None, None for the tank layout (its mesh is
+        not structured)."""
+        if p["layout"] != "inflow":
+            return None, None
+        return JET_BAND * self.inflow_depth(p), WATER_BAND * self.tailwater(p)
 
     def build_geometry(self, p, out_dir: Path | None):
         d1, _, q = self.flow(p)
@@ -199,7 +224,8 @@ class HydraulicJump(Scene):
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
             gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
             toe_distance=p["toe_distance"], tailwater=p["tailwater"],
-            channel_height=self.channel_height(p), width=c.width if c else None,
+            channel_height=self.channel_height(p), channel_length=p["channel_length"] or None,
+            width=c.width if c else None,
             profile_stations=PROFILE_STATIONS, out_dir=out_dir)
 
     def end_time(self, p):

@@ -91,7 +91,7 @@ class SpillwayChute(Scene):
         d = self._derived(p)
         return d["q_rating"] / d["d1_lossless"]
 
-    def solver_defaults(self, solver: str) -> dict:
+    def solver_defaults(self, solver: str, p) -> dict:
         return {"viscosity": "laminar_sps", "wall": "adami"} if solver == "sph" else {}
 
     def build_geometry(self, p, out_dir: Path | None):
