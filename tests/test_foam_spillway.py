@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from foam_cases.bed_mesh import FLUID_ZONE, bed_layout
-from foam_cases.case import OpenBoundaries, _bc
+from foam_cases.boundaries import OpenBoundaries, bc
 from foam_cases.initial import region_fields
 from foam_cases.mesh import MeshStyle, mesh_style, write_extruded_msh
 from foam_cases.staircase import staircase
@@ -235,18 +235,18 @@ def test_held_level_inlet_is_the_hydrostatic_reservoir():
     ob = OpenBoundaries(inlet_depth=None, inlet_velocity=None, outlet_level=0.15, h_ref=0.4,
                         rho_water=RHO_W, rho_air=RHO_A, gravity=G,
                         face_z={"inlet": z, "outlet": z}, inlet_level=0.3)
-    p = _bc(BoundaryKind.INLET, "p_rgh", "inlet", ob)
+    p = bc(BoundaryKind.INLET, "p_rgh", "inlet", ob)
     assert p["type"] == "prghPressure"
     values = np.asarray(p["p"][3])
     below = z < 0.3
     np.testing.assert_allclose(values[below], RHO_W * G * (0.3 - z[below]) + RHO_A * G * 0.1)
     np.testing.assert_allclose(values[~below], RHO_A * G * (0.4 - z[~below]))
-    alpha = _bc(BoundaryKind.INLET, "alpha.water", "inlet", ob)
+    alpha = bc(BoundaryKind.INLET, "alpha.water", "inlet", ob)
     assert alpha["type"] == "inletOutlet"
     np.testing.assert_array_equal(np.asarray(alpha["inletValue"]), below.astype(float))
-    assert _bc(BoundaryKind.INLET, "U", "inlet", ob)["type"] == "pressureInletOutletVelocity"
+    assert bc(BoundaryKind.INLET, "U", "inlet", ob)["type"] == "pressureInletOutletVelocity"
     # the outlet still holds its own level
-    out = np.asarray(_bc(BoundaryKind.OUTLET, "p_rgh", "outlet", ob)["p"][3])
+    out = np.asarray(bc(BoundaryKind.OUTLET, "p_rgh", "outlet", ob)["p"][3])
     np.testing.assert_allclose(out[z < 0.15], RHO_W * G * (0.15 - z[z < 0.15]) + RHO_A * G * 0.25)
 
 

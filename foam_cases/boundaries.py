@@ -1,0 +1,145 @@
+"""Boundary conditions of the interFoam patches, per boundary kind (OpenFOAM v1912).
+
+`bc` gives the entry of one field on one patch: walls no-slip (``noSlip``,
+``fixedFluxPressure``, ``zeroGradient``); the atmosphere open
+(``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0, ``inletOutlet`` alpha = 0
+inflow); front/back ``empty``; a prescribed supercritical inflow per face (alpha.water
+and U ``fixedValue`` below d1, p_rgh ``fixedFluxPressure``); and a patch that holds a
+still-water level by its static pressure p (``prghPressure``; the tailwater outlet and a
+reservoir's level inlet). Why p and not p_rgh is held: see `foam_cases.case`.
+`OpenBoundaries` carries the values per face (`foam_cases.case.open_boundaries` builds it
+from the scene's parameters).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from geometry.model import BoundaryKind
+
+ALPHA = "alpha.water"
+
+
+@dataclass(frozen=True)
+class OpenBoundaries:
+    """What the inflow and outflow patches hold, from the scene's parameters
+    (`open_boundaries`), with the face heights of every INLET / OUTLET patch.
+
+    inlet_depth, inlet_velocity: the prescribed inflow (water below inlet_depth at
+    (inlet_velocity, 0, 0), air at rest above); outlet_level: the water level held at
+    the outlet (None: a free outfall, the outlet's own lowest point); h_ref: hRef of
+    p = p_rgh + rho g (hRef - z) (the top of the domain); inlet_level: the still-water
+    level an inlet holds by its static pressure (None: the prescribed inflow)."""
+
+    inlet_depth: float | None
+    inlet_velocity: float | None
+    outlet_level: float | None
+    h_ref: float
+    rho_water: float
+    rho_air: float
+    gravity: float
+    face_z: Mapping[str, np.ndarray]  # patch -> z of its face centres, in face order
+    inlet_level: float | None = None
+
+    def wet(self, patch: str, level: float) -> np.ndarray:
+        """1.0 on the faces of `patch` whose centre lies below `level`, else 0.0."""
+        return (np.asarray(self.face_z[patch], float) < level).astype(float)
+
+    def outlet_p(self, patch: str, level: float | None = None) -> np.ndarray:
+        """p on the faces of a patch that holds a level (default: the outlet's):
+        hydrostatic under the held level plus the air column above it (the same
+        hydrostatic state as `foam_cases.initial`, so p = 0 at the top of the domain):
+        ``rho_w g (d2 - z) + rho_a g (hRef - d2)`` below d2, ``rho_a g (hRef - z)``
+        above."""
+        z = np.asarray(self.face_z[patch], float)
+        level = self.outlet_level if level is None else level
+        level = float(np.min(z)) if level is None else level
+        g = self.gravity
+        return np.where(z < level,
+                        self.rho_water * g * (level - z) + self.rho_air * g * (self.h_ref - level),
+                        self.rho_air * g * (self.h_ref - z))
+
+    def outlet_p_rgh(self, patch: str, level: float | None = None) -> np.ndarray:
+        """The p_rgh that goes with `outlet_p` where the face holds water below the
+        level and air above: p - rho g (hRef - z)."""
+        z = np.asarray(self.face_z[patch], float)
+        level = self.outlet_level if level is None else level
+        level = float(np.min(z)) if level is None else level
+        rho = np.where(z < level, self.rho_water, self.rho_air)
+        return self.outlet_p(patch, level) - rho * self.gravity * (self.h_ref - z)
+
+
+def _patch_value(values: np.ndarray, what: str):
+    """A face list as foamlib should write it: one value when all faces agree (also
+    avoids foamlib's reading of 3 scalars as a vector), else the array."""
+    values = np.asarray(values, float)
+    first = values[0] if values.ndim == 2 else values.flat[0]
+    if np.all(values == first):
+        return first if values.ndim == 2 else float(first)
+    if values.ndim == 1 and values.shape in ((3,), (6,), (9,)):
+        raise ValueError(f"{what}: a nonuniform list of {values.size} scalars cannot be "
+                         "written unambiguously; use a finer mesh")
+    return values
+
+
+def _typed_list(values: np.ndarray) -> tuple:
+    """A nonuniform scalar face list under a keyword foamlib does not know as a field
+    (prghPressure's ``p``): written with its ``List<scalar> N`` prefix, which OpenFOAM
+    reads either way but VTK's OpenFOAM reader (the report's renders) requires."""
+    values = np.asarray(values, float)
+    return ("nonuniform", "List<scalar>", values.size, values)
+
+
+def bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
+        open_: OpenBoundaries | None = None) -> dict:
+    """The boundary condition of `field_name` on a patch of this kind (None: empty);
+    INLET and OUTLET need `open_` (their values per face)."""
+    if kind is None:
+        return {"type": "empty"}
+    if kind == BoundaryKind.WALL:
+        return {"U": {"type": "noSlip"},
+                "p_rgh": {"type": "fixedFluxPressure", "value": 0.0},
+                ALPHA: {"type": "zeroGradient"}}[field_name]
+    if kind == BoundaryKind.ATMOSPHERE:
+        return {"U": {"type": "pressureInletOutletVelocity", "value": np.zeros(3)},
+                "p_rgh": {"type": "totalPressure", "p0": ("uniform", 0.0)},
+                ALPHA: {"type": "inletOutlet", "inletValue": 0.0, "value": 0.0}}[field_name]
+    if kind in (BoundaryKind.INLET, BoundaryKind.OUTLET) and open_ is None:
+        raise ValueError(f"patch {patch!r} ({kind.value}): no inflow/outflow values "
+                         "(open_boundaries gave none)")
+    if kind == BoundaryKind.INLET and open_.inlet_level is not None:
+        return _held_level_bc(field_name, patch, open_, open_.inlet_level)
+    if kind == BoundaryKind.INLET:
+        # supercritical inflow: water at (v1, 0, 0) on the faces below d1, air at rest above
+        wet = open_.wet(patch, open_.inlet_depth)
+        if field_name == "U":
+            u = np.outer(wet * open_.inlet_velocity, [1.0, 0.0, 0.0])
+            return {"type": "fixedValue", "value": _patch_value(u, f"0/U {patch}")}
+        if field_name == "p_rgh":
+            return {"type": "fixedFluxPressure", "value": 0.0}
+        return {"type": "fixedValue", "value": _patch_value(wet, f"0/{ALPHA} {patch}")}
+    if kind == BoundaryKind.OUTLET:
+        # tailwater held by the static pressure p (not p_rgh) of the level d2: see
+        # `prghPressure` in the module docstring
+        return _held_level_bc(field_name, patch, open_, open_.outlet_level)
+    raise NotImplementedError(f"boundary kind {kind.value!r}: the OpenFOAM case has no boundary "
+                              "conditions for it")
+
+
+def _held_level_bc(field_name: str, patch: str, open_: OpenBoundaries,
+                   level: float | None) -> dict:
+    """A patch that holds the still-water `level` by its static pressure p (not p_rgh;
+    see `prghPressure` in the module docstring): the tailwater outlet and the
+    reservoir's level inlet. None: a free outfall (p of an empty section)."""
+    wet = open_.wet(patch, -math.inf if level is None else level)
+    if field_name == "U":
+        return {"type": "pressureInletOutletVelocity", "value": np.zeros(3)}
+    if field_name == "p_rgh":
+        return {"type": "prghPressure", "rho": "rho",
+                "p": _typed_list(open_.outlet_p(patch, level)),
+                "value": _patch_value(open_.outlet_p_rgh(patch, level), f"0/p_rgh {patch}")}
+    w = _patch_value(wet, f"0/{ALPHA} {patch}")
+    return {"type": "inletOutlet", "inletValue": w, "value": w}
