@@ -201,6 +201,33 @@ def belanger_d2(d1, fr1):
     return np.asarray(d1, dtype=float) * (np.sqrt(1.0 + 8.0 * fr1**2) - 1.0) / 2.0
 
 
+def subcritical_depth_of_momentum(q, specific_force, g: float = 9.81) -> float:
+    """The subcritical depth d [m] of a uniform flow q [m^2/s] whose specific force per
+    unit width is M [m^2]: the root d > yc = (q^2 / g)^(1/3) of
+
+    ``M = q^2 / (g d) + d^2 / 2``
+
+    (momentum function of a rectangular channel, Chanson 2004, The Hydraulics of Open
+    Channel Flow, 2nd ed., ch. 5; Bélanger's d2 is this root for M of the inflow).
+    With M = beta q^2 / (g d) + d^2 / 2 measured at a section whose velocity profile is
+    not yet uniform (beta > 1), it is the depth the flow reaches once the profile has
+    flattened with no force on the way (horizontal, frictionless). Bisection to 1e-12 m;
+    ValueError when M is below the critical flow's minimum 1.5 yc^2 (no subcritical root)."""
+    q, m = float(q), float(specific_force)
+    yc = (q * q / g) ** (1.0 / 3.0)
+    if not (math.isfinite(m) and m >= 1.5 * yc * yc):
+        raise ValueError(f"specific force {m!r} m^2 is below the critical minimum "
+                         f"1.5 yc^2 = {1.5 * yc * yc:.6g} m^2 for q = {q:g} m^2/s")
+    lo, hi = yc, max(2.0 * yc, math.sqrt(2.0 * m))  # M(hi) >= hi^2 / 2 >= m
+    while hi - lo > 1e-12:
+        mid = 0.5 * (lo + hi)
+        if q * q / (g * mid) + 0.5 * mid * mid < m:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
 def hager_roller_length(d1, fr1):
     """Length of the jump roller [m] (Hager, Bremen & Kawagoshi 1990).
 

@@ -264,6 +264,21 @@ def flow_rate_mean(t, q, t0: float, t1: float | None = None) -> float:
     return float(np.sum(0.5 * (qq[1:] + qq[:-1]) * np.diff(tt)) / (t1 - t0))
 
 
+def momentum_coefficient(t, depth, flow, momentum, t0: float) -> float:
+    """Boussinesq momentum coefficient of a section over [t0, end]:
+
+    ``beta = d q_u2 / q^2``,  q = int u dz,  q_u2 = int u^2 dz  (per unit width)
+
+    with d, q and q_u2 the time means (`flow_rate_mean`) of the section's depth [m],
+    flow rate [m^2/s] and momentum flux [m^3/s^2] (the ``<section>:momentum`` column of
+    both solvers). 1 for a uniform velocity profile; above 1 where the flow is
+    concentrated, e.g. the wall jet under a jump's recovering tailwater (Chanson 2004,
+    The Hydraulics of Open Channel Flow, 2nd ed., ch. 6; about 1.05 in fully developed
+    turbulent open-channel flow)."""
+    d, qm, mu = (flow_rate_mean(t, v, t0) for v in (depth, flow, momentum))
+    return d * mu / (qm * qm) if qm != 0 else math.nan
+
+
 def counted_flow_rate(t, volume, t0: float, t1: float | None = None) -> float:
     """Mean flow rate over [t0, t1] from the cumulative volume V(t) of the particles
     counted through a section (sph.flow_count; the thesis's particle counting):

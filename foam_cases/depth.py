@@ -151,22 +151,24 @@ def depth_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
                  ) -> tuple[np.ndarray, np.ndarray]:
     """(t, depth (n_times, n_probes)); probe = (its lines, z_bed, z_top), the depth the
     mean of its lines' integrals (alpha clipped to [0, 1])."""
-    t, depth, _ = line_series(case_dir, n_cells, lines, probes, [])
+    t, depth, _, _ = line_series(case_dir, n_cells, lines, probes, [])
     return t, depth
 
 
 def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
                 depths: list[tuple[tuple[int, ...], float, float]],
                 flows: list[tuple[tuple[int, ...], float, float]]
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(t, depth (n_times, n_depths), flow (n_times, n_flows)) on the written times
-    that have alpha.water (and U, when there are flows). A probe is (its lines, z0,
-    z1): depth the mean over its lines of ``sum_k alpha_k |cell_k & [z0, z1]|``, flow
-    rate per unit width the same with ``alpha_k U_x,k`` (alpha clipped to [0, 1])."""
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(t, depth (n_times, n_depths), flow (n_times, n_flows), momentum (n_times,
+    n_flows)) on the written times that have alpha.water (and U, when there are flows).
+    A probe is (its lines, z0, z1): depth the mean over its lines of ``sum_k alpha_k
+    |cell_k & [z0, z1]|``, flow rate per unit width the same with ``alpha_k U_x,k``,
+    momentum flux with ``alpha_k U_x,k^2`` (alpha clipped to [0, 1]; SPH's
+    ``<section>:momentum``, `sph.probes`)."""
     reader = AlphaReader(case_dir, n_cells)
     wd = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in depths]
     wf = [[lines[i].weights(z0, z1) for i in cols] for cols, z0, z1 in flows]
-    times, drows, frows = [], [], []
+    times, drows, frows, mrows = [], [], [], []
     for t, name in reader.times():
         if flows and not _has(reader, name, "U"):
             continue
@@ -174,15 +176,21 @@ def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
         drows.append([float(np.mean([a[lines[i].cells] @ w for i, w in zip(cols, ws)]))
                       for (cols, _, _), ws in zip(depths, wd)])
         if flows:
-            au = a * reader.field(name, "U", 3)[:, 0]
+            ux = reader.field(name, "U", 3)[:, 0]
+            au = a * ux
+            auu = au * ux
             frows.append([float(np.mean([au[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                          for (cols, _, _), ws in zip(flows, wf)])
+            mrows.append([float(np.mean([auu[lines[i].cells] @ w for i, w in zip(cols, ws)]))
                           for (cols, _, _), ws in zip(flows, wf)])
         else:
             frows.append([])
+            mrows.append([])
         times.append(t)
     n = len(times)
     return (np.array(times), np.array(drows, float).reshape(n, len(depths)),
-            np.array(frows, float).reshape(n, len(flows)))
+            np.array(frows, float).reshape(n, len(flows)),
+            np.array(mrows, float).reshape(n, len(flows)))
 
 
 def _has(reader: AlphaReader, name: str, field: str) -> bool:

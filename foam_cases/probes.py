@@ -94,6 +94,7 @@ class ProbePlan:
     @property
     def names(self) -> list[str]:
         return ([d.name for d in self.depths] + [f.name for f in self.flows]
+                + [f"{f.name}:momentum" for f in self.flows]
                 + [name for name, _ in self.sensors])
 
 
@@ -259,11 +260,11 @@ def collect_series(case_dir: str | Path, plan: ProbePlan, n_cells: int,
     """(t, columns) of every probe, on the union of the sampled times (NaN where a
     quantity has no sample at a time); `lines` from `foam_cases.depth.read_line_cells`."""
     if plan.depths or plan.flows:
-        td, dv, fv = line_series(case_dir, n_cells, lines,
+        td, dv, fv, mv = line_series(case_dir, n_cells, lines,
                                  [(d.columns, d.z_bed, d.z_top) for d in plan.depths],
                                  [(f.columns, f.z_bed, f.z_top) for f in plan.flows])
     else:
-        td, dv, fv = np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0))
+        td, dv, fv, mv = np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0))
     tp, pv = read_pressures(case_dir, plan) if plan.sensors else (np.zeros(0), np.zeros((0, 0)))
     t = np.union1d(td, tp)
     cols: dict[str, np.ndarray] = {}
@@ -273,6 +274,9 @@ def collect_series(case_dir: str | Path, plan: ProbePlan, n_cells: int,
     ff = _on(t, td, fv)
     for i, f in enumerate(plan.flows):
         cols[f.name] = ff[:, i]
+    mm = _on(t, td, mv)
+    for i, f in enumerate(plan.flows):
+        cols[f"{f.name}:momentum"] = mm[:, i]
     pp = _on(t, tp, pv)
     for i, (name, _) in enumerate(plan.sensors):
         cols[name] = pp[:, i]
@@ -284,7 +288,8 @@ def write_probe_series(path: str | Path, geometry: SceneGeometry, t: np.ndarray,
     """probes.csv in the common format (`geometry.series.write_series`)."""
     unit = {PressureSensor: "Pa", FlowSection: "m^2/s"}
     kinds = {p.name: unit.get(type(p), "m") for p in geometry.probes}
-    units = {name: "m^2" if name.endswith(":volume") else kinds.get(name, "m") for name in columns}
+    units = {name: "m^2" if name.endswith(":volume") else "m^3/s^2" if name.endswith(":momentum")
+             else kinds.get(name, "m") for name in columns}
     header = {"solver": "openfoam", "scene": geometry.scene, **meta,
               "units": units, "probes": [probe_to_dict(p) for p in geometry.probes]}
     return write_series(path, t, columns, header)

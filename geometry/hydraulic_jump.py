@@ -341,6 +341,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     probes = [DepthProfile(name="toe", x0=0.0, x1=L, n=profile_stations, z_bed=0.0, z_top=Hc),
               FlowSection(name="Q_up", x=0.1 * x_toe, z0=0.0, z1=Hc),
               FlowSection(name="Q_down", x=x_sill - d2, z0=0.0, z1=Hc),
+              FlowSection(name="Q_d2", x=x_d2, z0=0.0, z1=Hc),
               DepthGauge(name="d1", x=0.8 * x_toe, z_bed=0.0, z_top=Hc),
               DepthGauge(name="d2", x=x_d2, z_bed=0.0, z_top=Hc)]
     if tank:

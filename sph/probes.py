@@ -18,6 +18,11 @@
 * Flow section: the flow rate per unit width through the vertical line at x, the same
   column integral weighted by the velocity, q = int (rho u)_I dz / rho0
   = sum_j m_j u_j W1(|x - x_j|) / rho0 [m^2/s] -- OpenFOAM's int alpha.water U_x dz.
+* Momentum flux of a flow section, ``<section>:momentum``: the same integral weighted by
+  u_x^2, int (rho u^2)_I dz / rho0 = sum_j m_j u_j^2 W1(|x - x_j|) / rho0 [m^3/s^2] --
+  OpenFOAM's int alpha.water U_x^2 dz; with the depth d and the flow q it gives the
+  momentum (Boussinesq) coefficient beta = d int u^2 dz / q^2 (1 for a uniform profile;
+  Chanson 2004, The Hydraulics of Open Channel Flow, 2nd ed., eq. 6.4).
 * Counted flow (with ``config.count_sections``): ``<section>:volume``, the cumulative
   volume of the particles that crossed the section (sph.flow_count, the thesis's
   particle counting).
@@ -259,6 +264,7 @@ class ProbeSampler:
     @property
     def names(self) -> list[str]:
         return ([name for name, *_ in self.lines] + [name for name, *_ in self.flows]
+                + [f"{name}:momentum" for name, *_ in self.flows]
                 + [name for name, *_ in self.sensors] + self.volume_names)
 
     @property
@@ -268,8 +274,8 @@ class ProbeSampler:
         return [f"{name}:volume" for name, *_ in self.flows] if self.config.count_sections else []
 
     def sample(self, state, n: int) -> dict[str, float]:
-        """Depth [m] of every gauge/profile station, flow rate [m^2/s] of every section
-        and pressure [Pa] of every sensor."""
+        """Depth [m] of every gauge/profile station, flow rate [m^2/s] and momentum flux
+        [m^3/s^2] of every section and pressure [Pa] of every sensor."""
         values: dict[str, float] = {}
         inv_rho0 = 1.0 / self.config.rho0
         if self.config.dim == 3:
@@ -284,6 +290,11 @@ class ProbeSampler:
                                state["fluid"] * state["vel"][0], state["start"])
             for k, (name, *_rest) in enumerate(self.flows):
                 values[name] = float(flux[k]) * inv_rho0
+            ux = state["vel"][0]
+            momentum = self.column(self.flow_x, self.flow_zlo, self.flow_zhi, state["pos"],
+                                   state["mass"], state["fluid"] * ux * ux, state["start"])
+            for k, (name, *_rest) in enumerate(self.flows):
+                values[f"{name}:momentum"] = float(momentum[k]) * inv_rho0
         for name, volume in zip(self.volume_names, state["section_volume"]):
             values[name] = float(volume)
         if self.points.shape[1] == 0:

@@ -112,3 +112,17 @@ def test_wes_tangent_point_on_profile():
     assert slope == pytest.approx(-s, rel=2e-3)
     assert an.crest_discharge(2.1, 1.0, 0.1) == pytest.approx(2.1 * 0.1**1.5)
     assert an.hydrostatic_pressure(0.3) == pytest.approx(2943.0)
+
+
+def test_subcritical_depth_of_momentum_is_belangers_root():
+    """For the specific force of the supercritical inflow the subcritical root is
+    Bélanger's d2 (the same momentum balance); below the critical minimum there is none."""
+    q, d1 = 0.0936, 0.0444
+    fr1 = q / d1 / math.sqrt(9.81 * d1)
+    force = q * q / (9.81 * d1) + 0.5 * d1 * d1
+    assert an.subcritical_depth_of_momentum(q, force) == pytest.approx(float(an.belanger_d2(d1, fr1)),
+                                                                    rel=1e-9)
+    yc = (q * q / 9.81) ** (1 / 3)
+    assert an.subcritical_depth_of_momentum(q, 1.5 * yc * yc) == pytest.approx(yc, rel=1e-6)
+    with pytest.raises(ValueError, match="below the critical minimum"):
+        an.subcritical_depth_of_momentum(q, 1.4 * yc * yc)

@@ -72,10 +72,12 @@ def test_outlet_pressure_is_the_hydrostatic_tailwater():
 def test_flow_sections_are_planned_on_vertical_lines():
     geo = case5_geometry(profile_stations=11)
     plan = plan_probes(geo, cell_size=CELL, thickness=CELL)
-    assert [f.name for f in plan.flows] == ["Q_up", "Q_down"]
-    assert plan.names == ([f"toe:{i}" for i in range(11)] + ["d1", "d2", "Q_up", "Q_down"])
+    assert [f.name for f in plan.flows] == ["Q_up", "Q_down", "Q_d2"]
+    assert plan.names == ([f"toe:{i}" for i in range(11)] + ["d1", "d2", "Q_up", "Q_down", "Q_d2",
+                                                             "Q_up:momentum", "Q_down:momentum",
+                                                             "Q_d2:momentum"])
     derived = geo.parameters["derived"]
-    for f, x in zip(plan.flows, (derived["x_q_up"], derived["x_q_down"])):
+    for f, x in zip(plan.flows, (derived["x_q_up"], derived["x_q_down"], derived["x_d2"])):
         assert len(f.columns) == 2 and (f.z_bed, f.z_top) == (0.0, derived["channel_height"])
         assert all(abs(plan.columns[c].x - x) < 1e-5 for c in f.columns)
 

@@ -193,7 +193,13 @@ def test_jump_counts_the_prescribed_inflow(openfoam, tmp_path):
     res = run_case(geo, cell_size=0.02, end_time=0.06, output_interval=0.02, out_dir=tmp_path)
     assert res.stable, res.cause
     meta, t, cols = read_series(res.series_path)
-    assert set(meta["flux_sections"]) == {"Q_up", "Q_down"}
+    assert set(meta["flux_sections"]) == {"Q_up", "Q_down", "Q_d2"}
+    # the momentum flux int alpha U_x^2 dz of the tailwater at rest state q / d2: q^2 / d2
+    # (the initial fields are uniform per zone: beta = 1 exactly)
+    d2 = geo.parameters["derived"]["d2"]
+    assert meta["units"]["Q_d2:momentum"] == "m^3/s^2"
+    assert cols["Q_d2:momentum"][0] == pytest.approx(CASE5.q ** 2 / d2, rel=1e-9)
+    assert cols["Q_d2"][0] * cols["d2"][0] == pytest.approx(CASE5.q * d2, rel=1e-9)
     assert abs(meta["flux_sections"]["Q_up"]["shift"]) <= 0.5 * 0.02 + 1e-9
     assert meta["units"]["Q_up:volume"] == "m^2"
     assert cols["Q_up:volume"][0] == 0.0

@@ -117,3 +117,15 @@ def test_balance_flows_integrated_where_every_section_has_them():
                                    ("up", "down"), 2.5)
     assert basis == "sampled"  # one section without a volume: both sampled, never mixed
     assert flows["up"] == pytest.approx(q0 + amp * math.sin(phase), rel=1e-9)
+
+
+def test_momentum_coefficient_of_uniform_and_concentrated_profiles():
+    """beta = d int u^2 dz / q^2: 1 for a uniform u over the depth; 2 when the same q
+    runs at twice the speed in half the depth (a wall jet under still water)."""
+    t = np.linspace(0.0, 2.0, 41)
+    d, u = 0.2, 0.5
+    ones = np.ones_like(t)
+    assert m.momentum_coefficient(t, d * ones, u * d * ones, u * u * d * ones, 0.5) == \
+        pytest.approx(1.0, rel=1e-12)
+    assert m.momentum_coefficient(t, d * ones, u * d * ones, (2 * u) ** 2 * (d / 2) * ones, 0.5) == \
+        pytest.approx(2.0, rel=1e-12)

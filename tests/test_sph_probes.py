@@ -7,6 +7,7 @@ import pytest
 
 from geometry.dam_break import build_hydrostatic
 from geometry.particles import sample_particles
+from geometry.probes import FlowSection
 from sph.config import SolverConfig
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
@@ -49,3 +50,35 @@ def test_tank_depth_and_pressure_at_rest(reach):
     assert values["mid"] == pytest.approx(expected, rel=5e-3)
     assert values["wall"] == pytest.approx(0.5 * expected, rel=0.05)  # half the kernel is in the wall
     assert values["p"] == pytest.approx(c.rho0 * c.gravity * (depth - 0.1), rel=0.02)
+
+
+def test_flow_section_momentum_flux_and_its_coefficient():
+    """A flow section's ``:momentum`` column is int u^2 dz through the same column
+    integral as the flow rate: for a uniform u0 it is exactly u0 q; for the linear
+    profile u = a z it gives the momentum coefficient beta = d int u^2 dz / q^2 = 4/3
+    (Chanson 2004), up to the kernel's smoothing at the bed and surface."""
+    depth, dp = 0.3, 0.01
+    geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth,
+                            gauges=[("mid", 0.25)])
+    probes = [*geo.probes, FlowSection("q", x=0.25, z0=0.0, z1=0.5)]
+    c = SolverConfig(dp=dp, c0=20.0)
+    parts = sample_particles(geo, dp)
+    m = 4 * dp + c.support
+    x0, z0, x1, z1 = geo.bbox
+    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0)
+    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
+    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
+    plan = make_step(c, grid)
+    n = plan.refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    sampler = ProbeSampler(c, grid, probes, z_limit=z1)
+    assert sampler.names[-2:] == ["q", "q:momentum"]
+    fluid = state["fluid"][:n] > 0
+    u0 = 0.7
+    state["vel"][0][:n] = np.where(fluid, u0, 0.0)
+    v = sampler.sample(state, n)
+    assert v["q"] == pytest.approx(u0 * v["mid"], rel=1e-12)
+    assert v["q:momentum"] == pytest.approx(u0 * v["q"], rel=1e-12)
+    state["vel"][0][:n] = np.where(fluid, 2.0 * state["pos"][1][:n], 0.0)  # u = 2 z
+    v = sampler.sample(state, n)
+    beta = v["mid"] * v["q:momentum"] / v["q"] ** 2
+    assert beta == pytest.approx(4.0 / 3.0, rel=0.02)

@@ -44,6 +44,13 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   0.05 s); ``balance_integrated`` says which (1: integrated, 0: sampled), and with the
   integrated flows ``mass_balance_sampled`` is the same balance from the sampled flows,
   reported;
+* ``beta_d2``: the momentum coefficient d int u^2 dz / q^2 at the d2 gauge (a flow
+  section ``Q_d2`` there; `benchmarks.metrics.momentum_coefficient`), reported: 1 for a
+  uniform profile, about 1.05 in a recovered turbulent tailwater; ``d2_recovered``: the
+  depth the gauge's specific force int u^2 dz / g + d^2 / 2 gives q once the profile is
+  uniform (`benchmarks.analytic.subcritical_depth_of_momentum`), against the measured
+  d2, reported -- a d2 that is low only because the jet under the tailwater has not
+  spread yet shows as beta_d2 > 1 with d2_recovered near the experiment;
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
 * ``roller_length`` against Hager's correlation, reported; ``quasi_steady_time``: when
   the toe settled within 5 % of the toe distance of its final mean, reported;
@@ -62,10 +69,11 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal, froude,
-                                 hager_roller_length, murzyn_chanson_fluctuation)
+                                 hager_roller_length, murzyn_chanson_fluctuation,
+                                 subcritical_depth_of_momentum)
 from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_flows,
-                                dominant_frequency,
-                                flow_rate_mean, fluctuation_profile, quasi_steady_time, roller_end,
+                                dominant_frequency, flow_rate_mean, fluctuation_profile,
+                                momentum_coefficient, quasi_steady_time, roller_end,
                                 storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import G, Scene, Series
 from benchmarks.scenes.params import Param, fail
@@ -258,6 +266,20 @@ class HydraulicJump(Scene):
         out["d1_at_toe"] = Metric.against("d1_at_toe", d1m, d1_in, "m", None, relative=True)
         fr1 = float(froude(out["Q_up"].value / d1m, d1m))
         d2_bel = float(belanger_d2(d1m, fr1))
+        if "Q_d2:momentum" in series.columns:  # series written before 2026-12-22 lack it
+            d2_col = series.columns["d2"]
+            beta = momentum_coefficient(t, d2_col, series.columns["Q_d2"],
+                                        series.columns["Q_d2:momentum"], t0)
+            out["beta_d2"] = Metric("beta_d2", beta, 1.0, beta - 1.0, "-")
+            d2_t = flow_rate_mean(t, d2_col, t0)  # the section's specific force, time means
+            force = flow_rate_mean(t, series.columns["Q_d2:momentum"], t0) / G + 0.5 * d2_t * d2_t
+            try:
+                d2_flat = subcritical_depth_of_momentum(q, force, G)
+            except ValueError:
+                d2_flat = float("nan")
+            if c is not None:
+                out["d2_recovered"] = Metric.against("d2_recovered", d2_flat, c.d2, "m", None,
+                                                     relative=True)
         out["d2_vs_belanger"] = Metric.against("d2_vs_belanger", d2m, d2_bel, "m", None, relative=True)
         a, pp = ap_statistics(d2_series, d2_bel)
         out["A_d2"] = Metric("A_d2", a, 1.0, a - 1.0, "-", A_TOLERANCE, bool(a >= 1.0 - A_TOLERANCE))
