@@ -96,6 +96,12 @@ GATE_CONTRACTION = 0.61  # contraction coefficient of a sharp-edged sluice gate 
 GATE_LIPS = {"flat": GATE_CONTRACTION, "round": 1.0}  # lip shape -> contraction coefficient Cc
 GATE_ARC_SEGMENTS = 32  # polyline segments of a round lip's half circle
 FLUME_LENGTH = 3.2  # Chachereau & Chanson's flume [m]: the shortest default channel
+HEADROOM = 2.0
+"""The channel's default height is (1 + HEADROOM) d2: interFoam loses to the atmosphere
+patch what its roller throws past the top (SPH's particles fall back), so the top must
+stay clear of the splash. Measured at ci under a 2 d2 top: case 10 lost 61 % of q
+through it (8 s), case 5 6.1 % (12 s; 1.1 % in 5 s); under 3 d2: case 10 0.3 % (8 s),
+case 5 0.6 % (5 s) (2026-12-20/21)."""
 CASE5_D1 = 0.0444  # Chachereau & Chanson case 5: d1 [m], Q = 0.0468 m^3/s over 0.5 m
 CASE5_Q = 0.0468 / 0.5  # [m^2/s]
 FR1_MAX = 20.0
@@ -222,8 +228,9 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     the thesis's dp = gate_opening / 5); gate_lip: "flat" or "round" (a half circle of
     diameter gate_thickness). toe_distance: expected toe, downstream of x = 0.
     channel_length: x = 0 to the outlet, default max(3.2, toe + 8 d2 [+ weir_length]).
-    channel_height: default 2 d2. tank_length: default 2 tank_depth. tank_depth: default
-    `gate_head` (the lossless head for q through the opening). tank_height: default 1.25 tank_depth.
+    channel_height: default (1 + HEADROOM) d2 = 3 d2. tank_length: default 2 tank_depth.
+    tank_depth: default `gate_head` (the lossless head for q through the opening).
+    tank_height: default 1.25 tank_depth.
     tailwater: ``"outlet"`` or ``"weir"`` (weir_height, weir_length: defaults above).
     width: channel width [m] (recorded only; None for a unit width). With `out_dir` the
     mesh is written to ``<out_dir>/hydraulic_jump.msh``. Raises ValueError naming the
@@ -267,7 +274,8 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     _check(x_toe + 2.0 * d2 <= x_sill + 1e-12, "channel_length", L,
            f">= toe_distance + 2 d2{' + weir_length' if wl else ''} = {x_toe + 2 * d2 + wl:.6g} m"
            " (room for the tailwater between the toe and the outlet)")
-    Hc = 2.0 * d2 if channel_height is None else _positive("channel_height", channel_height)
+    Hc = (1.0 + HEADROOM) * d2 if channel_height is None \
+        else _positive("channel_height", channel_height)
     _check(Hc > d2, "channel_height", Hc, f"> d2 = {d2:.6g} m")
 
     # the tank layout's fields are checked in both layouts (the inflow layout ignores them)

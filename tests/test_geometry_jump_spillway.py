@@ -147,7 +147,7 @@ def test_jump_defaults_case5_tank(jump_tank):
     assert H + (q / H) ** 2 / (2 * G) == pytest.approx(y + q * q / (2 * G * y * y), rel=1e-12)
     L, t, a = 3.2, 0.025, 0.036
     assert d["channel_length"] == pytest.approx(max(3.2, 1.5 + 8 * d2)) == L
-    Lt, Ht, Hc = 2 * H, 1.25 * H, 2 * d2
+    Lt, Ht, Hc = 2 * H, 1.25 * H, 3 * d2  # the default channel: 3 d2 high
     xb = -t - Lt
     np.testing.assert_allclose(by_name(g.regions, "tank").polygon,
                                [[xb, 0], [0, 0], [0, a], [-t, a], [-t, H], [xb, H]], atol=1e-12)
@@ -523,7 +523,7 @@ def _no_gmsh(*args, **kwargs):
     (dict(v1=2.0, q=0.1), "v1/fr1/q"),
     (dict(d2=0.05), "d2"),
     (dict(gate_opening=0.0), "gate_opening"),
-    (dict(gate_opening=0.5), "gate_opening"),
+    (dict(gate_opening=0.6), "gate_opening"),  # above the 3 d2 = 0.54 m channel
     (dict(gate_thickness=-0.01), "gate_thickness"),
     (dict(toe_distance=0.0), "toe_distance"),
     (dict(channel_length=1.6), "channel_length"),

@@ -88,7 +88,6 @@ BALANCE_TOLERANCE = 0.02  # |Q_up - Q_down - dV/dt| / q: continuity between the 
 STEADY_BAND = 0.05  # quasi-steady: the toe within 5 % of the toe distance of its mean
 PROFILE_STATIONS = 320
 ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller length is unknown
-HEADROOM = 2.0  # the channel's default height is (1 + HEADROOM) d2
 JET_BAND = 2.0  # interFoam's jet band: below JET_BAND x the inflow depth (mesh_bands)
 WATER_BAND = 1.5  # interFoam's air band: above WATER_BAND x d2 (mesh_bands)
 MIN_SPECTRUM_SAMPLES = 8  # st_fs: NaN with fewer samples in the window
@@ -112,7 +111,8 @@ PARAMS = (
           "semicircle 0.3 m across: no contraction) or flat (a 0.025 m plate, Cc 0.61)",
           choices=("round", "flat")),
     Param("channel_height", float, 0.0, "m", "channel walls' height above the bed, where the "
-          "atmosphere begins; 0: three times the tailwater level", lo=0.0, hi=10.0),
+          "atmosphere begins; 0: the geometry's default, three times the tailwater level "
+          "(geometry.hydraulic_jump.HEADROOM)", lo=0.0, hi=10.0),
     Param("channel_length", float, 0.0, "m", "x = 0 to the outlet; 0: the geometry's default, "
           "max(3.2 m (the flume), toe_distance + 8 d2)", lo=0.0, hi=100.0),
     Param("toe_distance", float, 1.5, "m", "expected toe position downstream of x = 0", lo=0.1, hi=50.0),
@@ -165,17 +165,6 @@ class HydraulicJump(Scene):
         if p["inflow_depth"]:
             return p["inflow_depth"]
         return p["gate_opening"] if _case(p) is not None else p["d1"]
-
-    def channel_height(self, p) -> float:
-        """Where the atmosphere begins [m]: given, or 3 d2 (a headroom of 2 d2 above the
-        tailwater). interFoam loses to the atmosphere patch what its roller throws past
-        the top (SPH's particles fall back), so the top must stay clear of the splash.
-        Measured at ci under a 2 d2 top: case 10 lost 61 % of q through it (8 s), case 5
-        6.1 % (12 s; 1.1 % in 5 s); under 3 d2: case 10 0.3 % (8 s), case 5 0.6 % (5 s)
-        (2026-12-20/21)."""
-        if p["channel_height"]:
-            return p["channel_height"]
-        return (1.0 + HEADROOM) * self.tailwater(p)
 
     def check(self, p):
         if p["window"] >= p["end_time"]:
@@ -232,7 +221,7 @@ class HydraulicJump(Scene):
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
             gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
             toe_distance=p["toe_distance"], tailwater=p["tailwater"],
-            channel_height=self.channel_height(p), channel_length=p["channel_length"] or None,
+            channel_height=p["channel_height"] or None, channel_length=p["channel_length"] or None,
             width=c.width if c else None,
             profile_stations=PROFILE_STATIONS, out_dir=out_dir)
 
