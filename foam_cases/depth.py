@@ -110,6 +110,22 @@ def _time_dirs(folder: Path) -> list[tuple[float, str]]:
     return sorted(out)
 
 
+def field_complete(path: Path) -> bool:
+    """True when the (ascii) field file exists and was written to its end: its text
+    ends with the closing brace of boundaryField or OpenFOAM's footer comment. A solver
+    stopped while writing a time (a blow-up the monitor ends with SIGTERM) leaves the
+    last field cut mid-list, which no parser should be given (foamlib's general parser
+    can spin on it for minutes)."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, 2)
+            f.seek(max(0, f.tell() - 256))
+            tail = f.read().rstrip()
+    except OSError:
+        return False
+    return tail.endswith(b"}") or tail.endswith(b"//")
+
+
 def _internal(path: Path) -> np.ndarray:
     return np.asarray(read_foam_file(path)["internalField"], float)
 
@@ -127,10 +143,13 @@ class AlphaReader:
                            for p in self.procs]
 
     def times(self) -> list[tuple[float, str]]:
+        """The written times whose alpha.water is complete (`field_complete`), on every
+        processor of a decomposed run."""
         if not self.procs:
-            return [(t, n) for t, n in _time_dirs(self.case) if (self.case / n / ALPHA).is_file()]
+            return [(t, n) for t, n in _time_dirs(self.case)
+                    if field_complete(self.case / n / ALPHA)]
         return [(t, n) for t, n in _time_dirs(self.procs[0])
-                if all((p / n / ALPHA).is_file() for p in self.procs)]
+                if all(field_complete(p / n / ALPHA) for p in self.procs)]
 
     def alpha(self, name: str) -> np.ndarray:
         return self.field(name, ALPHA)
@@ -195,4 +214,4 @@ def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
 
 def _has(reader: AlphaReader, name: str, field: str) -> bool:
     roots = reader.procs or [reader.case]
-    return all((r / name / field).is_file() for r in roots)
+    return all(field_complete(r / name / field) for r in roots)

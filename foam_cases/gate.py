@@ -148,14 +148,15 @@ def unsupported_solids(geometry: SceneGeometry) -> list[str]:
     return reasons
 
 
-def gate_of(geometry: SceneGeometry, cell_size: float) -> Gate | None:
-    """The scene's gate with its rows on the structured mesh of `cell_size` (None: no
-    SOLID region). The rows repeat the mesher's cut (`foam_cases.mesh.rectangle_pieces`
-    and its round(length / cell_size) cells per edge): the gate's rectangle pieces, each
-    split into round(height / cell_size) (>= 1) equal rows. NotImplementedError (the
-    reason, before any meshing): a solid `unsupported_solids` names, or a scene that is
-    not meshed structured."""
-    from foam_cases.mesh import _specs, rectangle_pieces  # noqa: PLC0415 (mesh imports us)
+def gate_of(geometry: SceneGeometry, cell_size: float,
+            bands: tuple[tuple[float, float], ...] = ()) -> Gate | None:
+    """The scene's gate with its rows on the structured mesh of `cell_size` and vertical
+    `bands` (None: no SOLID region). The rows repeat the mesher's cut
+    (`foam_cases.mesh.structured_pieces` and its round(length / size) cells per edge):
+    the gate's rectangle pieces, each split into round(height / (cell_size * the band's
+    factor)) (>= 1) equal rows. NotImplementedError (the reason, before any meshing): a
+    solid `unsupported_solids` names, or a scene that is not meshed structured."""
+    from foam_cases.mesh import band_factor, check_bands, structured_pieces  # noqa: PLC0415
 
     solids = geometry.regions_of(RegionKind.SOLID)
     if not solids:
@@ -166,9 +167,8 @@ def gate_of(geometry: SceneGeometry, cell_size: float) -> Gate | None:
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
         raise ValueError(f"cell_size must be a finite number > 0, got {cell_size!r}")
     solid = solids[0]
-    regions, bounds = _specs(geometry)
-    ends = np.array([p for b in bounds for seg in b.segments for p in seg], float)
-    split = rectangle_pieces(regions, ends)
+    bands = check_bands(bands)
+    split = structured_pieces(geometry, bands)
     if split is None:
         raise NotImplementedError(f"scene {geometry.scene!r}: the gate needs the structured "
                                   "mesh (rectilinear regions), and this scene has none")
@@ -183,7 +183,7 @@ def gate_of(geometry: SceneGeometry, cell_size: float) -> Gate | None:
     n_across = sum(max(1, int(round((b - a) / cell_size))) for a, b in xcuts)
     rows = []
     for a, b in cuts:
-        n = max(1, int(round((b - a) / cell_size)))
+        n = max(1, int(round((b - a) / (cell_size * band_factor(bands, 0.5 * (a + b))))))
         for k in range(n):
             lo, hi = a + (b - a) * k / n, a + (b - a) * (k + 1) / n
             zc = 0.5 * (lo + hi)

@@ -221,6 +221,27 @@ def rectangle_pieces(regions: list[RegionSpec], points: np.ndarray | None = None
     return pieces, owner
 
 
+def cut_points(bounds: list[BoundarySpec], bands: tuple[tuple[float, float], ...] = ()
+               ) -> np.ndarray:
+    """Where the structured mesher cuts the regions besides their own vertices: the ends
+    of the boundary segments, and a point on every finite band top (so that each piece
+    lies in one band)."""
+    cuts = _ends(bounds)
+    if bands:
+        x0 = float(cuts[:, 0].min())
+        cuts = np.concatenate([cuts, [(x0, z) for z, _ in bands if math.isfinite(z)]])
+    return cuts
+
+
+def structured_pieces(geometry: SceneGeometry, bands: tuple[tuple[float, float], ...] = ()
+                      ) -> tuple[list[RegionSpec], dict[str, str]] | None:
+    """The rectangles the structured mesher meshes (`rectangle_pieces` of the scene's
+    regions at `cut_points`), and {piece: region}; None if a region is not rectilinear.
+    The gate's rows (`foam_cases.gate.gate_of`) are cut from the same pieces."""
+    regions, bounds = _specs(geometry)
+    return rectangle_pieces(regions, cut_points(bounds, check_bands(bands)))
+
+
 def mesh_style(value) -> MeshStyle | None:
     """A mesh style from its name (None or "auto": chosen by the scene's shape);
     ValueError naming the allowed values otherwise."""
@@ -331,12 +352,8 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
         style = mesh_style(style)
     bands = check_bands(bands)
     regions, bounds = _specs(geometry)
-    cuts = _ends(bounds)
-    if bands:
-        x0 = float(cuts[:, 0].min())
-        cuts = np.concatenate([cuts, [(x0, z) for z, _ in bands if math.isfinite(z)]])
-    split = rectangle_pieces(regions, cuts) if style in (None, MeshStyle.STRUCTURED) \
-        else None
+    split = rectangle_pieces(regions, cut_points(bounds, bands)) \
+        if style in (None, MeshStyle.STRUCTURED) else None
     if style == MeshStyle.STRUCTURED and split is None:
         raise ValueError(f"scene {geometry.scene!r}: style structured needs rectilinear regions")
     if bands and split is None:

@@ -249,11 +249,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     check_supported(geometry)
     mesh_style(style)  # a bad name fails here, before any meshing
     bands = check_bands(bands)
-    gate = gate_of(geometry, cell_size)  # NotImplementedError before any meshing
-    if bands and gate is not None:
-        raise NotImplementedError(f"scene {geometry.scene!r}: vertical mesh bands with a lifting "
-                                  "gate (its rows are cut on the uniform mesh); run it without "
-                                  "bands")
+    gate = gate_of(geometry, cell_size, bands)  # NotImplementedError before any meshing
     s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
                      n_procs=n_procs, **dict(settings or {}))
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):

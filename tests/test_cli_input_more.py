@@ -288,3 +288,5 @@ def test_interfoam_courant_limit_per_scene(scene, preset, sets, max_co):
     spec = resolve(get_scene(scene), solver="openfoam", solver_params=FOAM_PARAMS,
                    preset=preset, sets=sets, resolution="ci", dp=None, end_time=None)
     assert spec.solver_options["max_co"] == max_co
+    air = 3.0 if preset == "janosi" else 2.0  # the Janosi tank's air cells: 3 dp tall
+    assert spec.solver_options["air_cell_factor"] == air

@@ -16,11 +16,13 @@ import math
 
 import numpy as np
 import pytest
+from foamlib import DimensionSet
 
 from benchmarks.metrics import front_position
 from benchmarks.references import MARTIN_MOYCE_A, martin_moyce
 from benchmarks.scenes.dam_break import martin_moyce_shift
 from foam_cases.case import CaseFile, CaseSettings, fv_schemes, fv_solution, write_case
+from foam_cases.depth import AlphaReader, field_complete
 from foam_cases.foamio import read_foam_file, write_foam_file
 from foam_cases.mesh import MeshStyle, check_supported, rectangle_pieces, write_extruded_msh
 from foam_cases.monitor import LogMonitor
@@ -90,6 +92,25 @@ def test_foamlib_writes_v1912_dictionaries(tmp_path):
     assert not list(tmp_path.glob(".*tmp"))
     compact = write_foam_file(tmp_path / "c", {"a": {"b": [1, 2]}}, compact=True)
     assert read_foam_file(compact) == {"a": {"b": [1, 2]}}
+
+
+def test_a_time_cut_off_while_written_is_not_read(tmp_path):
+    """A solver stopped while writing a time (the monitor's SIGTERM on a blow-up) leaves
+    its last field cut mid-list; foamlib's parser spins on such a file (measured: over
+    15 min on a 1920-cell alpha.water), so the readers skip it (`field_complete`)."""
+    field = {"dimensions": DimensionSet(),
+             "internalField": np.linspace(0, 1, 5),
+             "boundaryField": {"walls": {"type": "zeroGradient"}}}
+    for t in ("0", "0.1"):
+        write_foam_file(tmp_path / t / "alpha.water", field, class_="volScalarField",
+                        location=t, object_="alpha.water")
+    whole = (tmp_path / "0.1" / "alpha.water").read_bytes()
+    (tmp_path / "0.2").mkdir()
+    (tmp_path / "0.2" / "alpha.water").write_bytes(whole[: whole.index(b"0.5") + 3])
+    assert field_complete(tmp_path / "0.1" / "alpha.water")
+    assert not field_complete(tmp_path / "0.2" / "alpha.water")
+    assert not field_complete(tmp_path / "0.3" / "alpha.water")  # missing
+    assert [n for _, n in AlphaReader(tmp_path, 5).times()] == ["0", "0.1"]
 
 
 def test_write_case_extra_is_checked(tmp_path):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import meshio
 import numpy as np
 import pytest
 
@@ -48,6 +49,28 @@ def _with_region(geo, name, **changes):
 
 
 # ------------------------------------------------------------------ no OpenFOAM needed
+
+def test_gate_rows_follow_a_vertically_graded_mesh(tmp_path):
+    """With an air band (cells 3 dp tall above 0.18 m) the gate's rows are cut as the
+    mesher cuts: dp below the band's foot, 3 dp above it; the mesh has a node level at
+    every row boundary of the gate."""
+    dp, foot = 0.003, 0.18
+    bands = ((foot, 1.0), (math.inf, 3.0))
+    geo = janosi_geometry()
+    gate = gate_of(geo, dp, bands)
+    heights = np.array([r.z1 - r.z0 for r in gate.rows])
+    below = np.array([r.z1 <= foot + 1e-12 for r in gate.rows])
+    np.testing.assert_allclose(heights[below], dp, rtol=1e-9)
+    np.testing.assert_allclose(heights[~below], (GH - foot) / round((GH - foot) / (3 * dp)),
+                               rtol=1e-9)
+    assert below.sum() == round(foot / dp) and (~below).sum() == round((GH - foot) / (3 * dp))
+    write_extruded_msh(geo, tmp_path / "g.msh", cell_size=dp, bands=bands)
+    pts = meshio.read(tmp_path / "g.msh").points
+    on_gate = np.isclose(pts[:, 0], GX)
+    levels = np.unique(np.round(pts[on_gate, 2], 9))
+    for r in gate.rows:
+        assert np.isclose(levels, r.z0, atol=1e-9).any() and np.isclose(levels, r.z1, atol=1e-9).any()
+
 
 def test_gate_rows_follow_the_mesh_and_open_at_the_gate_speed():
     dp = 0.003

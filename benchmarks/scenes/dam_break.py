@@ -37,6 +37,7 @@ MM_MAX_SHIFT = 0.5  # bound on the fitted time-origin shift of the experiment [T
 LOBOVSKY_H = 0.3
 LOBOVSKY_T_MAX = 6.0
 JANOSI_WINDOW = (0.15, 0.4)  # s, the bore-speed fit window
+JANOSI_WATER_BAND = 1.2  # interFoam's air band: above 1.2 x the column (mesh_bands)
 DUALSPHYSICS_FRONT = 2.9  # m from the back wall at t = 0.5 s (DualSPHysics 5.4 example)
 
 _GEOMETRY_KEYS = ("tank_length", "tank_height", "column_width", "column_height",
@@ -174,10 +175,22 @@ class DamBreak(Scene):
         four gauges within 0.001 H of RMS (1,145 steps instead of 1,948; 127 s CPU
         instead of 206 s), Martin & Moyce's front error the same 1.86 %. The Janosi bore
         stays at 0.5: at 1.0 its fitted speed moves by 2.3 % (1.355 -> 1.386 m/s), so
-        its time step is not converged there."""
-        if solver == "openfoam" and p["wet_bed_depth"] == 0 and p["gate_speed"] == 0:
+        its time step is not converged there; its air band (`mesh_bands`) gets cells 3 dp
+        tall: bore 1.35498 m/s against 1.35500 on the uniform mesh, 48,691 cells instead
+        of 66,700, 167 s CPU instead of 227 s (2 dp: 53,360 cells, 1.35500 m/s, 178 s)."""
+        if solver != "openfoam":
+            return {}
+        if p["wet_bed_depth"] == 0 and p["gate_speed"] == 0:
             return {"max_co": 1.0}
-        return {}
+        return {"air_cell_factor": 3.0} if self._matches(p, "janosi") else {}
+
+    def mesh_bands(self, p) -> tuple[float | None, float | None]:
+        """The Janosi tank: air only above JANOSI_WATER_BAND x the column height (the
+        bore and its breaker stay under the still column within the run's 0.5 s and meet
+        no wall); no bands for the other dam breaks, whose water runs up the far wall."""
+        if self._matches(p, "janosi"):
+            return None, JANOSI_WATER_BAND * p["column_height"]
+        return None, None
 
     # ---- which references apply -------------------------------------------------------
     @staticmethod
