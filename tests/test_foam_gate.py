@@ -13,6 +13,7 @@ on the fixed structured mesh, opened row by row.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import meshio
@@ -258,7 +259,8 @@ def test_closed_gate_holds_the_column(openfoam, tmp_path):
 @pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "known failure (measured 2026-12-15): the OpenFOAM ci bore (dp 3 mm, 66,700 cells), "
+    "known failure (measured 2026-12-15): the OpenFOAM ci bore (dp 3 mm, 66,700 cells; "
+    "48,691 with the air band since 2026-12-22, the same 1.355 m/s), "
     "fitted over 0.15-0.4 s, runs at 1.355 m/s, 14.3 % above Stoker's 1.186 m/s (at dp 6 mm: "
     "1.268 m/s, +7.0 %; the SPH ci run: +7.6 %, its coarse run +13.9 %): the bore is not yet "
     "Stoker's; 0.08 m high behind the front at 0.3 s (Stoker's middle state 0.063 m), "
@@ -267,7 +269,7 @@ def test_closed_gate_holds_the_column(openfoam, tmp_path):
     "in both solvers; released at once (gate_speed=0, same mesh) the bore is 1.355 m/s too, "
     "so the gate model is not the cause"))
 def test_janosi_ci_bore_speed(openfoam):
-    """The ci matrix's run (dp = 3 mm, 66,700 cells; `tests.ci_runs`) of ``spillbench run
+    """The ci matrix's run (dp = 3 mm, 48,691 cells with the air band; `tests.ci_runs`) of ``spillbench run
     dam-break --preset janosi --solver openfoam --resolution ci``: stable, every gate
     row's fvOption built, and the bore, fitted over 0.15-0.4 s by the metric the SPH run
     uses, within 5 % of Stoker's 1.186 m/s."""
@@ -276,8 +278,14 @@ def test_janosi_ci_bore_speed(openfoam):
         pytest.fail(f"the Janosi ci run is unstable: {rec['cause']}", pytrace=False)
     # only the bore speed may fail as known (xfail raises=AssertionError); the rest fails
     built = (out / "case" / "log.interFoam").read_text().count("Porosity region gate_row")
-    if built != 67:  # 6 + 44 + 17 rows, each with its porosity model
-        pytest.fail(f"{built} gate rows built by interFoam, expected 67", pytrace=False)
+    bands = tuple(tuple(b) for b in json.loads((out / "case" / "spillbench.json").read_text())
+                  ["bands"])
+    expected = len(gate_of(janosi_geometry(), rec["dp"], bands).rows)
+    # 6 + 44 + 10 rows of 3 mm up to the air band's foot (1.2 h0 = 0.18 m), 2 of 10 mm above
+    # (its cells 3 dp tall): 62, each with its porosity model
+    if built != expected or expected != 62:
+        pytest.fail(f"{built} gate rows built by interFoam, expected {expected} (62)",
+                    pytrace=False)
     m = rec["metrics"]["bore_speed"]
     if not math.isclose(m["reference"], 1.186, abs_tol=1e-3):
         pytest.fail(f"Stoker's bore speed is {m['reference']}, expected 1.186 m/s", pytrace=False)
