@@ -116,6 +116,7 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume:
 
 def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
     from foam_cases import run_case  # noqa: PLC0415
+    from foam_cases.mesh import bands_record  # noqa: PLC0415
 
     o = spec.solver_options
     bands = foam_bands(spec.scene.mesh_bands(spec.params), o)
@@ -135,7 +136,7 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
         "monitors": {"max_courant": d["max_courant"], **(d.get("monitors") or {})},
         "mesh": {"cell_size": d["cell_size"], "n_cells": d["n_cells"], "patch_faces": d["patch_faces"]},
         "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"],
-                            "mesh": o.get("mesh", "auto"), "bands": [list(b) for b in bands],
+                            "mesh": o.get("mesh", "auto"), "bands": bands_record(bands),
                             "outlet_sponge": o.get("outlet_sponge", 0.0),
                             "turbulence": o.get("turbulence", "laminar")},
         "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],

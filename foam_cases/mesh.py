@@ -259,12 +259,13 @@ def _ends(bounds: list[BoundarySpec]) -> np.ndarray:
 
 
 def check_bands(bands) -> tuple[tuple[float, float], ...]:
-    """Vertical bands as ((z_top, factor), ...) with z_top increasing and factor > 0;
-    ValueError naming the entry otherwise."""
+    """Vertical bands as ((z_top, factor), ...) with z_top increasing and factor > 0
+    (z_top None or inf: up to the top; `bands_record` writes it as None, since JSON has
+    no infinity); ValueError naming the entry otherwise."""
     out = []
     for i, band in enumerate(bands or ()):
         try:
-            z_top, factor = (float(v) for v in band)
+            z_top, factor = (math.inf if v is None else float(v) for v in band)
         except (TypeError, ValueError):
             raise ValueError(f"bands[{i}] = {band!r}: must be a pair (z_top [m], cell height "
                              "factor)") from None
@@ -276,6 +277,11 @@ def check_bands(bands) -> tuple[tuple[float, float], ...]:
                              f"{out[-1][0]!r}")
         out.append((z_top, factor))
     return tuple(out)
+
+
+def bands_record(bands) -> list[list[float | None]]:
+    """Bands as JSON-safe lists: [[z_top, factor], ...], None for an infinite top."""
+    return [[z if math.isfinite(z) else None, f] for z, f in check_bands(bands)]
 
 
 def band_factor(bands: tuple[tuple[float, float], ...], z: float) -> float:

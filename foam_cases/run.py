@@ -49,8 +49,8 @@ from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
 from foam_cases.initial import cell_centres, hydrostatic_p_rgh, region_fields
-from foam_cases.mesh import FoamMesh, check_bands, check_supported, count_cells, mesh_style, \
-    patch_type, read_points, set_patch_types, write_extruded_msh
+from foam_cases.mesh import FoamMesh, bands_record, check_bands, check_supported, count_cells, \
+    mesh_style, patch_type, read_points, set_patch_types, write_extruded_msh
 from foam_cases.depth import CELL_INDEX, LINES_DICT, LineCells, read_line_cells, \
     write_line_sampling
 from foam_cases.probes import ProbePlan, collect_series, function_objects, line_specs, \
@@ -287,7 +287,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
         write_case(case, files, extra)
         _write_json(case / "spillbench.json", {
             "scene": geometry.scene, "parameters": geometry.parameters,
-            "cell_size": cell_size, "bands": [list(b) for b in bands], "settings": asdict(s),
+            "cell_size": cell_size, "bands": bands_record(bands), "settings": asdict(s),
             "extra": extra or {},
             "n_cells": mesh.n_cells, "patches": mesh.patch_types,
             "zones": {k: v.value for k, v in mesh.zones.items()},

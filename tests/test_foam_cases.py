@@ -24,7 +24,8 @@ from benchmarks.scenes.dam_break import martin_moyce_shift
 from foam_cases.case import CaseFile, CaseSettings, fv_schemes, fv_solution, write_case
 from foam_cases.depth import AlphaReader, field_complete
 from foam_cases.foamio import read_foam_file, write_foam_file
-from foam_cases.mesh import MeshStyle, check_supported, rectangle_pieces, write_extruded_msh
+from foam_cases.mesh import MeshStyle, bands_record, check_bands, check_supported, \
+    rectangle_pieces, write_extruded_msh
 from foam_cases.monitor import LogMonitor
 from foam_cases.probes import plan_probes
 from foam_cases.run import build_mesh, run_case
@@ -175,6 +176,8 @@ def test_vertical_bands_grade_the_structured_mesh(tmp_path):
                            style=MeshStyle.UNSTRUCTURED)
     with pytest.raises(ValueError, match=r"bands\[1\].*above the previous"):
         write_extruded_msh(geo, tmp_path / "x.msh", cell_size=A / 10, bands=((A, 0.5), (A, 2)))
+    assert bands_record(bands) == [[A, 0.5], [2 * A, 1.0], [None, 2.5]]  # JSON has no inf
+    assert check_bands(bands_record(bands)) == bands
     with pytest.raises(ValueError, match=r"bands\[0\].*factor"):
         write_extruded_msh(geo, tmp_path / "x.msh", cell_size=A / 10, bands=((A, 0.0),))
 

@@ -278,8 +278,7 @@ def test_janosi_ci_bore_speed(openfoam):
         pytest.fail(f"the Janosi ci run is unstable: {rec['cause']}", pytrace=False)
     # only the bore speed may fail as known (xfail raises=AssertionError); the rest fails
     built = (out / "case" / "log.interFoam").read_text().count("Porosity region gate_row")
-    bands = tuple(tuple(b) for b in json.loads((out / "case" / "spillbench.json").read_text())
-                  ["bands"])
+    bands = json.loads((out / "case" / "spillbench.json").read_text())["bands"]  # None: top
     expected = len(gate_of(janosi_geometry(), rec["dp"], bands).rows)
     # 6 + 44 + 10 rows of 3 mm up to the air band's foot (1.2 h0 = 0.18 m), 2 of 10 mm above
     # (its cells 3 dp tall): 62, each with its porosity model
