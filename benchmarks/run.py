@@ -51,7 +51,7 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
     scene = spec.scene
     if spec.solver == "sph":
         config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
-        geometry = scene.build_geometry(spec.params, out / "geometry")
+        geometry = _geometry(spec, out)
         if geometry.boundaries_of(BoundaryKind.INLET, BoundaryKind.OUTLET):
             config = dataclasses.replace(config, open_boundaries=True)  # buffer zones (sph.open_boundaries)
         sections = sum(isinstance(p, FlowSection) for p in geometry.probes)
@@ -59,7 +59,7 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
             config = dataclasses.replace(config, count_sections=sections)
         record = _run_sph(spec, geometry, config, out, progress, resume, checkpoint_interval)
     else:
-        geometry = scene.build_geometry(spec.params, out / "geometry")
+        geometry = _geometry(spec, out)
         record = _run_openfoam(spec, geometry, out, progress)
     record.update({"started": started, "finished": now()})
     metrics = {}
@@ -74,6 +74,18 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
     write_summary(out, record, metrics)
     record["metrics"] = {k: m.to_dict() for k, m in metrics.items()}
     return record
+
+
+def _geometry(spec: RunSpec, out: Path):
+    """The scene's geometry; a ValueError of the geometry's own parameter checks (they
+    run before gmsh and name the field, e.g. a channel too short for a weir) becomes a
+    SceneError, the CLI's one-line bad-input error."""
+    try:
+        return spec.scene.build_geometry(spec.params, out / "geometry")
+    except SceneError:
+        raise
+    except ValueError as err:
+        raise SceneError(str(err)) from None
 
 
 def _base_record(spec: RunSpec) -> dict:

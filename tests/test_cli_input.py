@@ -35,6 +35,8 @@ CASES = [
      "channel_height=0.2"),
     (["run", "hydraulic-jump", "--preset", "case-5", "--set", "channel_length=1.6"],
      "channel_length=1.6"),
+    (["run", "hydraulic-jump", "--preset", "case-5", "--set", "tailwater=weir", "--set",
+      "channel_length=1.9"], "channel_length = 1.9"),  # the geometry's check: room for the weir
     (["run", "hydraulic-jump", "--solver", "openfoam", "--set", "jet_cell_factor=2"],
      "jet_cell_factor='2'"),
     (["matrix", "no-such-matrix"], "matrix='no-such-matrix'"),

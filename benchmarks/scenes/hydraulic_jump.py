@@ -177,8 +177,7 @@ class HydraulicJump(Scene):
         shortest = p["toe_distance"] + 2.0 * self.tailwater(p)
         if p["channel_length"] and p["channel_length"] < shortest:
             fail("channel_length", p["channel_length"],
-                 f"0 (the default) or >= toe_distance + 2 d2 = {shortest:g} m"
-                 + (" plus the weir's length" if p["tailwater"] == "weir" else ""))
+                 f"0 (the default) or >= toe_distance + 2 d2 = {shortest:g} m")
 
     def reference_depth(self, p):
         return self.tailwater(p)
