@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci bench bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -50,18 +50,19 @@ CI_JOBS ?= 2
 jobs_flag = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(1))
 # one numba thread per run when runs share the cores
 run_env = $(if $(filter-out 1,$(1)),NUMBA_NUM_THREADS=1,)
-# run_matrix(NAME[, command before the report[, allow-unstable[, jobs]]]): with
-# allow-unstable an unstable run (status 3) is an outcome, not a failure (the stability
-# suite); jobs (default MATRIX_JOBS) runs at once, each SPH run on one thread when > 1.
+# run_matrix(NAME[, command before the report[, allow-unstable[, jobs[, folder[,
+# generator flags]]]]]): with allow-unstable an unstable run (status 3) is an outcome, not
+# a failure (the stability suite); jobs (default MATRIX_JOBS) runs at once, each SPH run
+# on one thread when > 1; the results go to $(RESULTS)/folder (default NAME).
 define run_matrix
-	$(PY) -m benchmarks.matrix_make $(1) --out $(RESULTS)/$(1)
+	$(PY) -m benchmarks.matrix_make $(1) --out $(RESULTS)/$(or $(5),$(1)) $(6)
 	+$(call run_env,$(or $(4),$(MATRIX_JOBS))) $(MAKE) --no-print-directory -k \
-	  $(call jobs_flag,$(or $(4),$(MATRIX_JOBS))) -f $(RESULTS)/$(1)/.make/runs.mk \
+	  $(call jobs_flag,$(or $(4),$(MATRIX_JOBS))) -f $(RESULTS)/$(or $(5),$(1))/.make/runs.mk \
 	  SPILLBENCH=$(abspath $(SPILLBENCH)) PYTHON=$(abspath $(PY)); rc=$$?; \
-	$(PY) -m benchmarks.matrix_make table $(1) --out $(RESULTS)/$(1) >/dev/null || rc=1; \
+	$(PY) -m benchmarks.matrix_make table $(1) --out $(RESULTS)/$(or $(5),$(1)) >/dev/null || rc=1; \
 	$(2) \
-	$(PY) -m reports $(RESULTS)/$(1) || rc=1; \
-	$(PY) -m benchmarks.matrix_make status $(1) --out $(RESULTS)/$(1) || rc=$$?; \
+	$(PY) -m reports $(RESULTS)/$(or $(5),$(1)) || rc=1; \
+	$(PY) -m benchmarks.matrix_make status $(1) --out $(RESULTS)/$(or $(5),$(1)) || rc=$$?; \
 	if [ $$rc -eq 3 ] && [ "$(3)" = allow-unstable ]; then rc=0; fi; exit $$rc
 endef
 
@@ -69,6 +70,14 @@ endef
 # results/ci/report.html + report.md; CI_JOBS runs at once.
 ci: setup
 	$(call run_matrix,ci,,,$(CI_JOBS))
+
+# The ci matrix again, each run alone on the whole machine (one at a time; SPH on every
+# numba thread, interFoam decomposed over every core: --foam-procs): the wall time of
+# each ci run on 2 cores, the bound of issues 3 and 4. Results in results/ci-alone
+# (their own stamps: the process count is part of a run's spec), table matrix.md.
+NPROC ?= $(shell nproc)
+ci-alone: setup
+	$(call run_matrix,ci,,,1,ci-alone,--foam-procs $(NPROC))
 
 # The full matrix (all presets, all resolutions) and its report.
 bench: setup

@@ -31,6 +31,12 @@ A run's recipe removes its folder and runs ``spillbench run ... --out DIR/<id>
 --quiet`` with its output in ``DIR/.make/<id>.log``. Exit 3 (the run went unstable)
 counts as done: the summary is written and says why; any other failure fails the
 target and leaves no summary.
+
+``--foam-procs N`` gives every interFoam run that does not set its own ``n_procs`` N
+processes (decomposePar + mpirun -np N): with the runs made one at a time (an SPH run
+then takes every numba thread) each run has the whole machine -- what `make ci-alone`
+measures (the ci runs' wall time on 2 cores, issues 3 and 4). The processes count is
+part of each run's resolved spec, so such a matrix belongs in a folder of its own.
 """
 from __future__ import annotations
 
@@ -40,6 +46,7 @@ import json
 import re
 import shlex
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from benchmarks.matrix import Matrix, load, spec_of, write_table
@@ -169,6 +176,16 @@ def makefile_text(matrix: Matrix, out: Path, *, spillbench: str, python: str) ->
     return "\n".join(lines)
 
 
+def with_foam_procs(matrix: Matrix, n_procs: int) -> Matrix:
+    """The matrix with ``n_procs = N`` set on every OpenFOAM run that has no n_procs of
+    its own (SPH runs and the runs' ids unchanged)."""
+    if isinstance(n_procs, bool) or not isinstance(n_procs, int) or n_procs < 1:
+        raise SceneError(f"--foam-procs={n_procs!r} is not allowed: an integer >= 1 (interFoam processes)")
+    runs = tuple(replace(r, sets={**r.sets, "n_procs": str(n_procs)})
+                 if r.solver == "openfoam" and "n_procs" not in r.sets else r for r in matrix.runs)
+    return replace(matrix, runs=runs)
+
+
 def status(matrix: Matrix, out: Path) -> tuple[int, str]:
     """(exit code, one line): 1 if a run has no summary, 3 if a run is unstable, else 0."""
     missing, unstable, total = [], [], 0.0
@@ -196,9 +213,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("name", help="a matrix name (benchmarks/matrices/NAME.toml) or a .toml path")
     p.add_argument("--out", required=True)
     p.add_argument("--spillbench", default=None, help="the spillbench executable the runs use")
+    p.add_argument("--foam-procs", type=int, default=None,
+                   help="interFoam processes for every OpenFOAM run without its own n_procs")
     a = p.parse_args(argv)
     try:
         matrix = load(a.name)
+        if a.foam_procs is not None:
+            matrix = with_foam_procs(matrix, a.foam_procs)
         out = Path(a.out)
         if action == "table":
             print(f"table: {write_table(out, matrix)}")

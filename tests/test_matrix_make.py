@@ -13,7 +13,8 @@ import time
 import pytest
 
 from benchmarks.matrix import load, write_table
-from benchmarks.matrix_make import generate, source_stamp, stamp_diff, status, write_if_changed
+from benchmarks.matrix_make import (generate, source_stamp, stamp_diff, status, with_foam_procs,
+                                    write_if_changed)
 from benchmarks.scenes import SCENES, SceneError
 
 MAKE = shutil.which("make")
@@ -37,6 +38,23 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
     assert ("dam-break", "janosi", "openfoam") not in planned  # runs now (foam_cases/gate.py)
     assert not any(p[0] == "spillway-chute" for p in planned)  # runs now (staircase mesh)
+
+
+def test_foam_procs_decomposes_the_openfoam_runs_only(tmp_path):
+    m = load("ci")
+    two = with_foam_procs(m, 2)
+    assert [r.id for r in two.runs] == [r.id for r in m.runs]
+    for before, after in zip(m.runs, two.runs):
+        if before.solver == "openfoam":
+            assert after.sets == {**before.sets, "n_procs": "2"}
+            assert "--set" in after.cli_args() and "n_procs=2" in after.cli_args()
+        else:
+            assert after == before
+    generate(two, tmp_path / "alone")
+    spec = json.loads((tmp_path / "alone" / ".make" / "hydraulic-jump-case-5-openfoam-ci.spec").read_text())
+    assert "n_procs=2" in spec["command"]
+    with pytest.raises(SceneError, match="--foam-procs=0"):
+        with_foam_procs(m, 0)
 
 
 def test_full_matrix_covers_every_preset_resolution_and_solver():
