@@ -279,6 +279,34 @@ def momentum_coefficient(t, depth, flow, momentum, t0: float) -> float:
     return d * mu / (qm * qm) if qm != 0 else math.nan
 
 
+def max_water_velocity(t, fraction, water_velocity, t0: float, min_fraction: float = 0.5) -> float:
+    """Maximum over a vertical profile of the water's time-mean horizontal velocity.
+
+    At each point the mean velocity of the water over [t0, end] is the ratio of time
+    means ``u = <a u> / <a>`` of the water-weighted velocity and the water fraction
+    (`geometry.probes.VelocityProfile`: alpha.water in OpenFOAM, the Shepard sum in
+    SPH), taken where the water is there at least `min_fraction` of the window on
+    average (<a> >= 1/2: below the mean free surface); the profile's maximum is the
+    Vmax of the wall jet under a jump (Chanson 2010). `fraction`, `water_velocity`:
+    (n_times, n_points). NaN when no point holds water."""
+    fraction, water_velocity = np.asarray(fraction, float), np.asarray(water_velocity, float)
+    a = np.array([flow_rate_mean(t, fraction[:, i], t0) for i in range(fraction.shape[1])])
+    au = np.array([flow_rate_mean(t, water_velocity[:, i], t0) for i in range(fraction.shape[1])])
+    wet = a >= min_fraction
+    return float(np.max(au[wet] / a[wet])) if np.any(wet) else math.nan
+
+
+def velocity_decay_rate(x_from_toe, vmax_ratio, d1: float, x_max: float) -> float:
+    """The decay constant k of ``Vmax / v1 = exp(-k (x - x1) / d1)`` fitted to the
+    stations with 0 < x - x1 <= x_max (least squares on ln(Vmax / v1), through 1 at the
+    toe as the correlation is); Chanson (2010), Int. J. Multiphase Flow 36(10), finds
+    k = 0.028 (`benchmarks.analytic.chanson_vmax_decay`). NaN with no such station."""
+    xi = np.asarray(x_from_toe, float) / d1
+    y = np.log(np.asarray(vmax_ratio, float))
+    use = (xi > 0.0) & (xi <= x_max / d1) & np.isfinite(y)
+    return float(-np.sum(xi[use] * y[use]) / np.sum(xi[use] ** 2)) if np.any(use) else math.nan
+
+
 def counted_flow_rate(t, volume, t0: float, t1: float | None = None) -> float:
     """Mean flow rate over [t0, t1] from the cumulative volume V(t) of the particles
     counted through a section (sph.flow_count; the thesis's particle counting):

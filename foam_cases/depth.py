@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from foamlib import DimensionSet
@@ -165,51 +166,72 @@ class AlphaReader:
         return out
 
 
+class LineSamples(NamedTuple):
+    """What `line_series` reads: one row per written time."""
+
+    t: np.ndarray  # (n_times,)
+    depth: np.ndarray  # (n_times, n_depths)
+    flow: np.ndarray  # (n_times, n_flows)
+    momentum: np.ndarray  # (n_times, n_flows)
+    fraction: np.ndarray  # (n_times, n_points): alpha.water at each profile point
+    water_velocity: np.ndarray  # (n_times, n_points): alpha.water U_x there
+
+
+def point_cells(line: LineCells, z: np.ndarray) -> np.ndarray:
+    """The cell of `line` that holds each height z (the first / last cell below / above
+    the line's ends)."""
+    k = np.searchsorted(line.faces, np.asarray(z, float), side="right") - 1
+    return line.cells[np.clip(k, 0, line.cells.size - 1)]
+
+
 def depth_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
                  probes: list[tuple[tuple[int, ...], float, float]]
                  ) -> tuple[np.ndarray, np.ndarray]:
     """(t, depth (n_times, n_probes)); probe = (its lines, z_bed, z_top), the depth the
     mean of its lines' integrals (alpha clipped to [0, 1])."""
-    t, depth, _, _ = line_series(case_dir, n_cells, lines, probes, [])
-    return t, depth
+    s = line_series(case_dir, n_cells, lines, probes, [])
+    return s.t, s.depth
 
 
 def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
                 depths: list[tuple[tuple[int, ...], float, float]],
-                flows: list[tuple[tuple[int, ...], float, float]]
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(t, depth (n_times, n_depths), flow (n_times, n_flows), momentum (n_times,
-    n_flows)) on the written times that have alpha.water (and U, when there are flows).
-    A probe is (its lines, z0, z1): depth the mean over its lines of ``sum_k alpha_k
-    |cell_k & [z0, z1]|``, flow rate per unit width the same with ``alpha_k U_x,k``,
-    momentum flux with ``alpha_k U_x,k^2`` (alpha clipped to [0, 1]; SPH's
-    ``<section>:momentum``, `sph.probes`)."""
+                flows: list[tuple[tuple[int, ...], float, float]],
+                points: list[tuple[tuple[int, ...], np.ndarray]] = ()) -> LineSamples:
+    """Depth, flow rate, momentum flux and point values on the written times that have
+    alpha.water (and U, when there are flows or points). A depth or flow probe is (its
+    lines, z0, z1): depth the mean over its lines of ``sum_k alpha_k |cell_k & [z0,
+    z1]|``, flow rate per unit width the same with ``alpha_k U_x,k``, momentum flux with
+    ``alpha_k U_x,k^2`` (alpha clipped to [0, 1]; SPH's ``<section>:momentum``,
+    `sph.probes`). A velocity profile is (its lines, heights z): at each z the mean over
+    its lines of alpha and alpha U_x of the cell holding z (`geometry.probes.VelocityProfile`)."""
     reader = AlphaReader(case_dir, n_cells)
     wd = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in depths]
     wf = [[lines[i].weights(z0, z1) for i in cols] for cols, z0, z1 in flows]
-    times, drows, frows, mrows = [], [], [], []
+    pc = [[point_cells(lines[i], z) for i in cols] for cols, z in points]
+    n_points = sum(len(z) for _, z in points)
+    need_u = bool(flows) or n_points > 0
+    times, drows, frows, mrows, prows, urows = [], [], [], [], [], []
     for t, name in reader.times():
-        if flows and not _has(reader, name, "U"):
+        if need_u and not _has(reader, name, "U"):
             continue
         a = np.clip(reader.alpha(name), 0.0, 1.0)
         drows.append([float(np.mean([a[lines[i].cells] @ w for i, w in zip(cols, ws)]))
                       for (cols, _, _), ws in zip(depths, wd)])
-        if flows:
-            ux = reader.field(name, "U", 3)[:, 0]
-            au = a * ux
-            auu = au * ux
-            frows.append([float(np.mean([au[lines[i].cells] @ w for i, w in zip(cols, ws)]))
-                          for (cols, _, _), ws in zip(flows, wf)])
-            mrows.append([float(np.mean([auu[lines[i].cells] @ w for i, w in zip(cols, ws)]))
-                          for (cols, _, _), ws in zip(flows, wf)])
-        else:
-            frows.append([])
-            mrows.append([])
+        ux = reader.field(name, "U", 3)[:, 0] if need_u else None
+        au = None if ux is None else a * ux
+        frows.append([float(np.mean([au[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                      for (cols, _, _), ws in zip(flows, wf)])
+        mrows.append([float(np.mean([(au * ux)[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                      for (cols, _, _), ws in zip(flows, wf)])
+        prows.append([v for cells in pc for v in np.mean([a[c] for c in cells], axis=0)])
+        urows.append([v for cells in pc for v in np.mean([au[c] for c in cells], axis=0)])
         times.append(t)
     n = len(times)
-    return (np.array(times), np.array(drows, float).reshape(n, len(depths)),
-            np.array(frows, float).reshape(n, len(flows)),
-            np.array(mrows, float).reshape(n, len(flows)))
+    return LineSamples(np.array(times), np.array(drows, float).reshape(n, len(depths)),
+                       np.array(frows, float).reshape(n, len(flows)),
+                       np.array(mrows, float).reshape(n, len(flows)),
+                       np.array(prows, float).reshape(n, n_points),
+                       np.array(urows, float).reshape(n, n_points))
 
 
 def _has(reader: AlphaReader, name: str, field: str) -> bool:

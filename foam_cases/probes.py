@@ -28,6 +28,11 @@ Definitions (the OpenFOAM side of `geometry.probes`):
   point value is the mean of the two walls' face values: at rest a head error of a
   quarter cell (rho g dx / 4).
 
+* Velocity profile (VelocityProfile): at each of its points alpha.water and
+  alpha.water U_x of the cell holding the point, on the same two lines as a depth
+  probe (their mean), so that <alpha U_x> / <alpha> is the time-mean velocity of the
+  water there, SPH's Shepard-interpolated one (`sph.probes`).
+
 Sample points sit on the slab's mid-plane y = thickness / 2. Everything is evaluated
 after the solver on every written time (one row per output interval, t = 0
 included, exactly at the written times): depth from the written alpha.water over the
@@ -36,8 +41,9 @@ object of ``system/sampling`` run as ``interFoam -postProcess -dict system/sampl
 
 Columns are named as the SPH side names them (`sph.probes.ProbeSampler`): the gauge
 name for a DepthGauge, ``f"{profile.name}:{i}"`` for profile stations, the sensor
-name for a PressureSensor, the section name for a FlowSection; depth columns first,
-in probe order, then flow rates, then pressures.
+name for a PressureSensor, the section name for a FlowSection, ``<profile>:a:<i>`` and
+``<profile>:au:<i>`` for a VelocityProfile; depth columns first, in probe order, then
+flow rates, momentum fluxes, pressures and velocity profiles.
 """
 from __future__ import annotations
 
@@ -49,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from geometry.model import SceneGeometry
-from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor
+from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor, VelocityProfile
 from geometry.series import probe_to_dict, write_series
 from foam_cases.depth import LineCells, line_series
 
@@ -82,6 +88,18 @@ class DepthLine:
 
 
 @dataclass(frozen=True)
+class ProfileLine:
+    """A VelocityProfile on the sampling lines `columns`: its points' heights z."""
+
+    probe: VelocityProfile
+    columns: tuple[int, ...]
+
+    @property
+    def z(self) -> np.ndarray:
+        return np.array(self.probe.points(), float)
+
+
+@dataclass(frozen=True)
 class ProbePlan:
     """Where OpenFOAM samples, and how samples become series columns."""
 
@@ -90,12 +108,22 @@ class ProbePlan:
     sensors: tuple[tuple[str, tuple[float, float, float]], ...]  # name, point (x, y, z)
     y: float
     flows: tuple[DepthLine, ...] = ()  # FlowSections: integral of alpha U_x over [z0, z1]
+    profiles: tuple[ProfileLine, ...] = ()
 
     @property
     def names(self) -> list[str]:
         return ([d.name for d in self.depths] + [f.name for f in self.flows]
                 + [f"{f.name}:momentum" for f in self.flows]
-                + [name for name, _ in self.sensors])
+                + [name for name, _ in self.sensors] + self.profile_names)
+
+    @property
+    def profile_names(self) -> list[str]:
+        """Each velocity profile's water-fraction columns, then its velocity columns."""
+        out: list[str] = []
+        for line in self.profiles:
+            fraction, velocity = line.probe.columns()
+            out += fraction + velocity
+        return out
 
 
 def _nudge_inside(x: float, z: float, polygon: np.ndarray, eps: float) -> tuple[float, float]:
@@ -131,8 +159,11 @@ def plan_probes(geometry: SceneGeometry, *, cell_size: float, thickness: float) 
     wanted: list[tuple[str, float, float, float]] = []  # name, x, z_bed, z_top
     flows: list[tuple[str, float, float, float]] = []  # name, x, z0, z1
     sensors = []
+    profiles: list[VelocityProfile] = []
     for probe in geometry.probes:
-        if isinstance(probe, FlowSection):
+        if isinstance(probe, VelocityProfile):
+            profiles.append(probe)
+        elif isinstance(probe, FlowSection):
             flows.append((probe.name, probe.x, probe.z0, probe.z1))
         elif isinstance(probe, DepthGauge):
             wanted.append((probe.name, probe.x, probe.z_bed, probe.z_top))
@@ -146,7 +177,7 @@ def plan_probes(geometry: SceneGeometry, *, cell_size: float, thickness: float) 
     index: dict[float, int] = {}  # line x -> column
     sides: dict[float, tuple[int, ...]] = {}  # probe x -> its columns
     x_lo, x_hi = float(poly[:, 0].min()) + eps, float(poly[:, 0].max()) - eps
-    for name, x, _, _ in wanted + flows:
+    for name, x, _, _ in wanted + flows + [(v.name, v.x, v.z0, v.z1) for v in profiles]:
         x = float(x)
         if x in sides:
             continue
@@ -170,7 +201,8 @@ def plan_probes(geometry: SceneGeometry, *, cell_size: float, thickness: float) 
     sections = tuple(DepthLine(name, sides[float(x)], float(z0), float(z1))
                      for name, x, z0, z1 in flows)
     return ProbePlan(columns=tuple(columns), depths=depths, sensors=tuple(sensors),
-                     y=0.5 * thickness, flows=sections)
+                     y=0.5 * thickness, flows=sections,
+                     profiles=tuple(ProfileLine(v, sides[float(v.x)]) for v in profiles))
 
 
 def line_specs(plan: ProbePlan) -> list[tuple[str, tuple, tuple]]:
@@ -259,12 +291,13 @@ def collect_series(case_dir: str | Path, plan: ProbePlan, n_cells: int,
                    lines: list[LineCells] | None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(t, columns) of every probe, on the union of the sampled times (NaN where a
     quantity has no sample at a time); `lines` from `foam_cases.depth.read_line_cells`."""
-    if plan.depths or plan.flows:
-        td, dv, fv, mv = line_series(case_dir, n_cells, lines,
-                                 [(d.columns, d.z_bed, d.z_top) for d in plan.depths],
-                                 [(f.columns, f.z_bed, f.z_top) for f in plan.flows])
+    if plan.depths or plan.flows or plan.profiles:
+        td, dv, fv, mv, av, uv = line_series(
+            case_dir, n_cells, lines, [(d.columns, d.z_bed, d.z_top) for d in plan.depths],
+            [(f.columns, f.z_bed, f.z_top) for f in plan.flows],
+            [(p.columns, p.z) for p in plan.profiles])
     else:
-        td, dv, fv, mv = np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0))
+        td, dv, fv, mv, av, uv = (np.zeros(0),) + (np.zeros((0, 0)),) * 5
     tp, pv = read_pressures(case_dir, plan) if plan.sensors else (np.zeros(0), np.zeros((0, 0)))
     t = np.union1d(td, tp)
     cols: dict[str, np.ndarray] = {}
@@ -280,7 +313,24 @@ def collect_series(case_dir: str | Path, plan: ProbePlan, n_cells: int,
     pp = _on(t, tp, pv)
     for i, (name, _) in enumerate(plan.sensors):
         cols[name] = pp[:, i]
+    fraction, velocity = _on(t, td, av), _on(t, td, uv)
+    k = 0
+    for line in plan.profiles:
+        for a_name, au_name in zip(*line.probe.columns()):
+            cols[a_name], cols[au_name] = fraction[:, k], velocity[:, k]
+            k += 1
     return t, cols
+
+
+def column_unit(name: str, probe_units: dict[str, str]) -> str:
+    """The unit of a series column from its name (`probe_units`: probe name -> unit)."""
+    for suffix, unit in ((":volume", "m^2"), (":momentum", "m^3/s^2")):
+        if name.endswith(suffix):
+            return unit
+    parts = name.split(":")
+    if len(parts) == 3 and parts[1] in ("a", "au"):
+        return "-" if parts[1] == "a" else "m/s"
+    return probe_units.get(name, "m")
 
 
 def write_probe_series(path: str | Path, geometry: SceneGeometry, t: np.ndarray,
@@ -288,8 +338,7 @@ def write_probe_series(path: str | Path, geometry: SceneGeometry, t: np.ndarray,
     """probes.csv in the common format (`geometry.series.write_series`)."""
     unit = {PressureSensor: "Pa", FlowSection: "m^2/s"}
     kinds = {p.name: unit.get(type(p), "m") for p in geometry.probes}
-    units = {name: "m^2" if name.endswith(":volume") else "m^3/s^2" if name.endswith(":momentum")
-             else kinds.get(name, "m") for name in columns}
+    units = {name: column_unit(name, kinds) for name in columns}
     header = {"solver": "openfoam", "scene": geometry.scene, **meta,
               "units": units, "probes": [probe_to_dict(p) for p in geometry.probes]}
     return write_series(path, t, columns, header)

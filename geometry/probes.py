@@ -56,6 +56,36 @@ class FlowSection:
 
 
 @dataclass(frozen=True)
+class VelocityProfile:
+    """The horizontal velocity of the water at the n mid-points z0 + (i + 1/2)(z1 - z0)/n
+    of the vertical line x (a jump's wall-jet profile, for the decay of its maximum velocity).
+
+    Each solver writes two columns per point i: ``<name>:a:<i>``, the water fraction
+    there (OpenFOAM alpha.water of the cell holding the point; SPH the Shepard sum
+    sum_j V_j W_ij over the fluid particles, 1 inside the water and about 1/2 at its
+    surface), and ``<name>:au:<i>``, the water-weighted velocity (OpenFOAM alpha.water
+    U_x; SPH sum_j V_j u_j W_ij). The time-mean velocity of the water at the point is
+    then <a u> / <a> in both (`benchmarks.metrics.mean_velocity_profile`), and air
+    moving above the water, which VOF carries and SPH has not, does not enter it.
+    """
+
+    name: str
+    x: float
+    z0: float
+    z1: float
+    n: int
+
+    def points(self) -> list[float]:
+        step = (self.z1 - self.z0) / self.n
+        return [self.z0 + (i + 0.5) * step for i in range(self.n)]
+
+    def columns(self) -> tuple[list[str], list[str]]:
+        """(water fraction columns, water-weighted velocity columns), point by point."""
+        return ([f"{self.name}:a:{i}" for i in range(self.n)],
+                [f"{self.name}:au:{i}" for i in range(self.n)])
+
+
+@dataclass(frozen=True)
 class PressureSensor:
     """Pressure at a point on a wall [Pa]."""
 
@@ -64,4 +94,4 @@ class PressureSensor:
     z: float
 
 
-Probe = DepthGauge | DepthProfile | FlowSection | PressureSensor
+Probe = DepthGauge | DepthProfile | FlowSection | PressureSensor | VelocityProfile

@@ -47,13 +47,14 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor, Probe
+from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor, Probe, VelocityProfile
 
 FORMAT = "spillbench-series 1"
 NUMBER_FORMAT = "repr"  # shortest round-trip decimal of each float64
 PARTIAL_SUFFIX = ".partial"
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
-_PROBE_TYPES = {c.__name__: c for c in (DepthGauge, DepthProfile, FlowSection, PressureSensor)}
+_PROBE_TYPES = {c.__name__: c for c in (DepthGauge, DepthProfile, FlowSection, PressureSensor,
+                                         VelocityProfile)}
 
 
 # --------------------------------------------------------------------------------------

@@ -1,10 +1,12 @@
 """Figures of the hydraulic-jump scene (issue 4 and 5), one line per run: the flow rate
 through the two sections, the jump-toe position, the free-surface fluctuation profile
-eta'/d1 and the free-surface spectrum, against the references.
+eta'/d1, the free-surface spectrum and the decay of the wall jet's maximum velocity,
+against the references.
 
 Every curve comes from the run's ``probes.csv`` through the scene's own code
 (`HydraulicJump.toe_track` for the toe, `HydraulicJump.fluctuations` for eta' and the
-station of its peak, `benchmarks.metrics.amplitude_spectrum` for the spectrum), with the
+station of its peak, `benchmarks.metrics.amplitude_spectrum` for the spectrum,
+`benchmarks.scenes.hydraulic_jump.velocity_stations` for Vmax), with the
 toe, roller length, d1 and Fr1 the run's summary reports: the figures show what the
 metrics judged. Style as `reports.plots`: colour = resolution, line = solver.
 """
@@ -14,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.analytic import chanson_vmax_decay
 from benchmarks.metrics import amplitude_spectrum
 from benchmarks.scenes import SCENES, Series
-from benchmarks.scenes.hydraulic_jump import TOE_TOLERANCE
+from benchmarks.scenes.hydraulic_jump import TOE_TOLERANCE, VMAX_FIT, velocity_stations
 from reports.collect import Case, Run
 from reports.plots import _save, load_series, style  # (sets matplotlib's Agg backend)
 
@@ -169,6 +172,35 @@ def spectrum_plot(case: Case, flucts, files_dir: Path):
         "with St_fs = 0.143 exp(-0.27 Fr1) at the run's Fr1 and v1 = q / d1. st_fs is the peak's F d1 / v1.")
 
 
+def vmax_plot(case: Case, loaded, files_dir: Path):
+    scene = SCENES[SCENE]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    xi_max = 0.0
+    for run, t, cols, _ in loaded:
+        toe, d1, q = _value(run, "toe_mean"), _value(run, "d1_at_toe"), _value(run, "Q_up")
+        if not (np.isfinite(toe) and d1 > 0 and q > 0):
+            continue
+        probes = scene.build_geometry(run.params, None).probes
+        x, ratio = velocity_stations(Series(t, cols), probes, toe, q / d1, t[-1] - run.params["window"])
+        if not x.size:
+            continue
+        ax.plot(x / d1, ratio, **style(run) | {"marker": MARKER.get(run.solver, "^")})
+        xi_max = max(xi_max, float(np.max(x / d1)))
+    if xi_max <= 0.0:
+        plt.close(fig)
+        return None
+    xi = np.linspace(0.0, xi_max, 100)
+    ax.plot(xi, chanson_vmax_decay(xi, 0.0, 1.0), color="k", linestyle="--", lw=1.0,
+            label="Chanson (2010): exp(-0.028 (x - x1) / d1)")
+    ax.axvspan(0.0, VMAX_FIT, color="k", alpha=0.05, label=f"fit range of vmax_decay (<= {VMAX_FIT:g} d1)")
+    return _finish(
+        case, fig, ax, "(x - x1) / d1", "Vmax / v1", "maximum velocity of the wall jet", files_dir, "vmax",
+        "Vmax: the largest time-mean water velocity <a u> / <a> over each velocity station's profile "
+        "(points below the mean surface, <a> >= 1/2) over the last `window` seconds; x1 the run's mean "
+        "toe, d1 its depth at the toe, v1 = Q_up / d1. vmax_decay is the constant k of exp(-k (x - x1) / d1) "
+        "fitted in the shaded range.")
+
+
 def jump_plots(case: Case, files_dir: Path) -> list[tuple[str | None, str]]:
     """[(image, caption)] of the jump's figures; [] for another scene or without runs."""
     if case.scene != SCENE or not case.runs or SCENE not in SCENES:
@@ -178,5 +210,6 @@ def jump_plots(case: Case, files_dir: Path) -> list[tuple[str | None, str]]:
         return []
     flucts = _fluctuations(loaded)
     out = [flow_plot(case, loaded, files_dir), toe_plot(case, loaded, files_dir),
-           fluctuation_plot(case, flucts, files_dir), spectrum_plot(case, flucts, files_dir)]
+           fluctuation_plot(case, flucts, files_dir), spectrum_plot(case, flucts, files_dir),
+           vmax_plot(case, loaded, files_dir)]
     return [r for r in out if r is not None]

@@ -29,6 +29,12 @@
 * Pressure sensor: Shepard-normalised interpolation of the fluid pressure,
   P(x) = sum_j P_j V_j W / sum_j V_j W over fluid neighbours, V_j = m_j / rho_j;
   0 when no fluid is within the kernel support.
+* Velocity profile (`geometry.probes.VelocityProfile`): at each point the water
+  fraction a = sum_j V_j W (the Shepard sum over fluid particles: 1 inside the water,
+  about 1/2 at its surface, 0 outside) and the water-weighted velocity
+  au = sum_j V_j u_j W, so that <au> / <a> is the Shepard-interpolated velocity of the
+  water averaged over time (Monaghan 2005, Rep. Prog. Phys. 68, eq. 2.6, for the
+  normalised interpolation) -- OpenFOAM's <alpha U_x> / <alpha>.
 
 3D (a slice 0 <= y <= width, positions (x, y, z)): a depth line is the vertical plane at
 x across the slice, the marginal is the planar one W1(s) = int int W dy dz, and depth and
@@ -43,7 +49,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor
+from geometry.probes import DepthGauge, DepthProfile, FlowSection, PressureSensor, VelocityProfile
 from sph.config import SolverConfig
 from sph.jit import njit
 from sph.kernels import make_kernel
@@ -65,8 +71,9 @@ def wrap_column(jx, ncx, period, pad):
 
 @lru_cache(maxsize=None)
 def make_point_interpolation(config: SolverConfig, grid: Grid):
-    """njit interp(points (2, M), pos, mass, rho, press, fluid, cell, start) -> (3, M):
-    rows: interpolated density sum m W, Shepard sum V W, and sum P V W (fluid only)."""
+    """njit interp(points (2, M), pos, ux, mass, rho, press, fluid, start) -> (4, M):
+    rows: interpolated density sum m W, Shepard sum V W, sum P V W and sum u_x V W
+    (fluid only)."""
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx, ncz = grid.shape[0], grid.shape[-1]
     x0, z0 = grid.origin[0], grid.origin[-1]
@@ -81,9 +88,9 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
     oy_lo, oy_hi = (-pad, pad) if three else (0, 0)
 
     @njit(parallel=True, fastmath=True)
-    def interp(points, pos, mass, rho, press, fluid, start):
+    def interp(points, pos, ux, mass, rho, press, fluid, start):
         m = points.shape[1]
-        out = np.zeros((3, m))
+        out = np.zeros((4, m))
         for k in numba.prange(m):
             px = points[0, k]
             pz = points[1, k]
@@ -94,6 +101,7 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
             s_rho = 0.0
             s_v = 0.0
             s_p = 0.0
+            s_u = 0.0
             for oy in range(oy_lo, oy_hi + 1):
                 for oz in range(-pad, pad + 1):
                     for ox in range(-pad, pad + 1):
@@ -111,9 +119,11 @@ def make_point_interpolation(config: SolverConfig, grid: Grid):
                             s_rho += w
                             s_v += v
                             s_p += v * press[j]
+                            s_u += v * ux[j]
             out[0, k] = s_rho
             out[1, k] = s_v
             out[2, k] = s_p
+            out[3, k] = s_u
         return out
 
     return interp
@@ -234,8 +244,12 @@ class ProbeSampler:
         self.lines: list[tuple[str, float, float, float]] = []  # column, x, z_bed, z_top
         self.flows: list[tuple[str, float, float, float]] = []  # column, x, z0, z1
         self.sensors: list[tuple[str, float, float]] = []
+        self.profiles: list[VelocityProfile] = []
         self.column = make_column_integral(config, grid)
         for probe in probes:
+            if isinstance(probe, VelocityProfile):
+                self.profiles.append(probe)
+                continue
             if isinstance(probe, DepthGauge):
                 stations = [(probe.name, probe.x)]
             elif isinstance(probe, DepthProfile):
@@ -259,13 +273,23 @@ class ProbeSampler:
         self.flow_zlo = np.array([z for _, _, z, _ in self.flows], dtype=np.float64)
         self.flow_zhi = np.array([z for _, _, _, z in self.flows], dtype=np.float64)
         pts = [np.array([[x], [z]]) for _, x, z in self.sensors]
+        pts += [np.array([[probe.x] * probe.n, probe.points()]) for probe in self.profiles]
         self.points = np.ascontiguousarray(np.concatenate(pts, axis=1)) if pts else np.zeros((2, 0))
 
     @property
     def names(self) -> list[str]:
         return ([name for name, *_ in self.lines] + [name for name, *_ in self.flows]
                 + [f"{name}:momentum" for name, *_ in self.flows]
-                + [name for name, *_ in self.sensors] + self.volume_names)
+                + [name for name, *_ in self.sensors] + self.profile_names + self.volume_names)
+
+    @property
+    def profile_names(self) -> list[str]:
+        """Each velocity profile's water-fraction columns, then its velocity columns."""
+        out: list[str] = []
+        for probe in self.profiles:
+            fraction, velocity = probe.columns()
+            out += fraction + velocity
+        return out
 
     @property
     def volume_names(self) -> list[str]:
@@ -299,11 +323,17 @@ class ProbeSampler:
             values[name] = float(volume)
         if self.points.shape[1] == 0:
             return values
-        out = self.interp(self.points, state["pos"], state["mass"], state["rho"],
-                          state["press"], state["fluid"], state["start"])
+        out = self.interp(self.points, state["pos"], np.ascontiguousarray(state["vel"][0]),
+                          state["mass"], state["rho"], state["press"], state["fluid"], state["start"])
         k = 0
         for name, *_ in self.sensors:
             s_v, s_p = out[1, k], out[2, k]
             values[name] = float(s_p / s_v) if s_v > 0.0 else 0.0
             k += 1
+        for probe in self.profiles:
+            fraction, velocity = probe.columns()
+            for a_name, au_name in zip(fraction, velocity):
+                values[a_name] = float(out[1, k])
+                values[au_name] = float(out[3, k])
+                k += 1
         return values

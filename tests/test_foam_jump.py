@@ -40,6 +40,7 @@ from foam_cases.mesh import MeshStyle, write_extruded_msh
 from foam_cases.probes import plan_probes
 from foam_cases.run import build_mesh
 from geometry.hydraulic_jump import build_hydraulic_jump
+from geometry.probes import VelocityProfile
 
 from ci_runs import ci_run
 
@@ -73,9 +74,15 @@ def test_flow_sections_are_planned_on_vertical_lines():
     geo = case5_geometry(profile_stations=11)
     plan = plan_probes(geo, cell_size=CELL, thickness=CELL)
     assert [f.name for f in plan.flows] == ["Q_up", "Q_down", "Q_d2"]
+    profiles = [pr for pr in geo.probes if isinstance(pr, VelocityProfile)]
+    assert [pr.name for pr in profiles] == [f"U{i}" for i in range(7)]
     assert plan.names == ([f"toe:{i}" for i in range(11)] + ["d1", "d2", "Q_up", "Q_down", "Q_d2",
                                                              "Q_up:momentum", "Q_down:momentum",
-                                                             "Q_d2:momentum"])
+                                                             "Q_d2:momentum"]
+                          + [c for pr in profiles for c in pr.columns()[0] + pr.columns()[1]])
+    for line, pr in zip(plan.profiles, profiles):  # on the two lines beside its x
+        assert line.probe == pr and len(line.columns) == 2
+        assert all(abs(plan.columns[c].x - pr.x) < 1e-5 for c in line.columns)
     derived = geo.parameters["derived"]
     for f, x in zip(plan.flows, (derived["x_q_up"], derived["x_q_down"], derived["x_d2"])):
         assert len(f.columns) == 2 and (f.z_bed, f.z_top) == (0.0, derived["channel_height"])
@@ -183,6 +190,24 @@ def test_case5_continuity_between_the_flow_sections(case5):
     assert m["balance_integrated"]["value"] == 1.0, "the series has no <section>:volume"
     assert abs(m["Q_up_count"]["error"]) <= 0.02, m["Q_up_count"]  # what the inlet sets
     assert abs(m["mass_balance"]["value"]) <= BALANCE_TOLERANCE, m["mass_balance"]
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+def test_case5_wall_jet_decays_past_the_toe(case5):
+    """The jet's maximum velocity (the time-mean water velocity's profile maximum at
+    the velocity stations, `benchmarks.scenes.hydraulic_jump.velocity_decay`) must fall
+    downstream of the toe (decay constant > 0) and, ten d1 past it, lie between the
+    tailwater's mean velocity (q / d2 over v1 = q / d1: d1 / d2, which no profile's
+    maximum can be below) and v1. Chanson's (2010) exp(-0.28) = 0.756 and k = 0.028 are
+    reported, not held: the ci runs' figures are in README (the thesis's SPH decayed
+    too fast)."""
+    m = case5["metrics"]
+    k, at10 = m["vmax_decay"]["value"], m["vmax_10d1"]["value"]
+    floor = m["d1_at_toe"]["value"] / m["d2"]["value"]
+    print(f"vmax_decay {k:.4f} (Chanson 0.028), Vmax/v1 at 10 d1 {at10:.3f} (0.756), floor {floor:.3f}")
+    assert k > 0.0, m["vmax_decay"]
+    assert floor < at10 < 1.0, (floor, m["vmax_10d1"])
 
 
 D2_CI_SPREAD = 0.20

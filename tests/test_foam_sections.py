@@ -33,7 +33,7 @@ from foam_cases.sections import (FLUX_FIELD, OUTPUT_FILE, SectionPlan, check_top
 from geometry.dam_break import build_hydrostatic
 from geometry.hydraulic_jump import build_hydraulic_jump
 from geometry.model import SceneGeometry
-from geometry.probes import FlowSection
+from geometry.probes import FlowSection, VelocityProfile
 from geometry.series import read_series
 
 CASE5 = CHACHEREAU_CHANSON_CASES[4]
@@ -200,6 +200,17 @@ def test_jump_counts_the_prescribed_inflow(openfoam, tmp_path):
     assert meta["units"]["Q_d2:momentum"] == "m^3/s^2"
     assert cols["Q_d2:momentum"][0] == pytest.approx(CASE5.q ** 2 / d2, rel=1e-9)
     assert cols["Q_d2"][0] * cols["d2"][0] == pytest.approx(CASE5.q * d2, rel=1e-9)
+    # the velocity profiles at t = 0: in the tailwater (the stations past the toe) the
+    # water moves at q / d2 below d2, and there is no water above the interface cell
+    for pr in (pr for pr in geo.probes if isinstance(pr, VelocityProfile) and pr.x > 1.6):
+        fraction, velocity = pr.columns()
+        a = np.array([cols[k][0] for k in fraction])
+        au = np.array([cols[k][0] for k in velocity])
+        z = np.array(pr.points())
+        assert meta["units"][fraction[0]] == "-" and meta["units"][velocity[0]] == "m/s"
+        np.testing.assert_allclose(a[z < d2 - 0.02], 1.0)
+        np.testing.assert_allclose(a[z > d2 + 0.02], 0.0)
+        np.testing.assert_allclose(au[a > 0] / a[a > 0], CASE5.q / d2, rtol=1e-9)
     assert abs(meta["flux_sections"]["Q_up"]["shift"]) <= 0.5 * 0.02 + 1e-9
     assert meta["units"]["Q_up:volume"] == "m^2"
     assert cols["Q_up:volume"][0] == 0.0

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from benchmarks import analytic as an
 from benchmarks import metrics as m
 
 
@@ -117,6 +118,35 @@ def test_balance_flows_integrated_where_every_section_has_them():
                                    ("up", "down"), 2.5)
     assert basis == "sampled"  # one section without a volume: both sampled, never mixed
     assert flows["up"] == pytest.approx(q0 + amp * math.sin(phase), rel=1e-9)
+
+
+def test_max_water_velocity_is_the_mean_water_velocity_below_the_surface():
+    """Vmax of a profile = max of <a u> / <a> where <a> >= 1/2: a wall jet u = 2 (1 - z / 0.1)
+    under still water in the window, fast air above the water and a start-up transient
+    before the window do not count."""
+    t = np.linspace(0.0, 2.0, 41)
+    z = (np.arange(20) + 0.5) * 0.01  # 0.005 .. 0.195 m
+    depth = 0.12
+    u = np.where(z < 0.1, 2.0 * (1.0 - z / 0.1), 0.0)
+    a = np.where(z < depth, 1.0, 0.0) * np.ones((t.size, 1))
+    a[:, z >= depth] = 0.3  # spray / interface smearing above the surface: 30 % water
+    au = a * u
+    au[:, z >= depth] = 0.3 * 7.0  # the water drops there move at 7 m/s: below 1/2 water
+    au[t < 0.5] *= 3.0  # a transient before the window
+    assert m.max_water_velocity(t, a, au, 0.5) == pytest.approx(2.0 * (1.0 - 0.005 / 0.1), rel=1e-12)
+    assert math.isnan(m.max_water_velocity(t, 0.2 * a, au, 0.5))  # no point holds water
+
+
+def test_velocity_decay_rate_recovers_chansons_constant():
+    """Stations on Vmax / v1 = exp(-0.028 (x - x1) / d1) give k = 0.028; stations upstream
+    of the toe and beyond the fit range are left out."""
+    d1 = 0.04
+    x = np.array([-2.0, 0.0, 4.0, 8.0, 12.0, 16.0, 20.0, 40.0]) * d1
+    ratio = an.chanson_vmax_decay(x, 0.0, d1)
+    ratio[0], ratio[-1] = 5.0, 0.01  # must not enter the fit
+    assert m.velocity_decay_rate(x, ratio, d1, 20.0 * d1) == pytest.approx(0.028, rel=1e-12)
+    assert m.velocity_decay_rate(x, 0.5 * ratio ** 2, d1, 20.0 * d1) > 0.028  # faster decay
+    assert math.isnan(m.velocity_decay_rate(x[:2], ratio[:2], d1, 20.0 * d1))
 
 
 def test_momentum_coefficient_of_uniform_and_concentrated_profiles():

@@ -7,7 +7,7 @@ import pytest
 
 from geometry.dam_break import build_hydrostatic
 from geometry.particles import sample_particles
-from geometry.probes import FlowSection
+from geometry.probes import FlowSection, VelocityProfile
 from sph.config import SolverConfig
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
@@ -82,3 +82,40 @@ def test_flow_section_momentum_flux_and_its_coefficient():
     v = sampler.sample(state, n)
     beta = v["mid"] * v["q:momentum"] / v["q"] ** 2
     assert beta == pytest.approx(4.0 / 3.0, rel=0.02)
+
+
+def test_velocity_profile_is_the_shepard_velocity_of_the_water():
+    """A VelocityProfile's ``:a`` column is the Shepard sum of the fluid (1 in the water
+    up to the lattice moments, 0 beyond the kernel's reach above the surface) and
+    ``:au / :a`` the Shepard-interpolated velocity: exactly u0 for a uniform u0, 2 z for
+    u = 2 z away from the bed and the surface (linear fields are interpolated exactly by
+    a symmetric neighbourhood)."""
+    depth, dp = 0.3, 0.01
+    geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth)
+    profile = VelocityProfile("U", x=0.25, z0=0.0, z1=0.5, n=10)  # z = 0.025, 0.075, ... 0.475
+    c = SolverConfig(dp=dp, c0=20.0)
+    parts = sample_particles(geo, dp)
+    m = 4 * dp + c.support
+    x0, z0, x1, z1 = geo.bbox
+    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0)
+    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
+    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
+    n = make_step(c, grid).refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    sampler = ProbeSampler(c, grid, [*geo.probes, profile], z_limit=z1)
+    fraction, velocity = profile.columns()
+    assert sampler.names[-20:] == fraction + velocity
+    fluid = state["fluid"][:n] > 0
+    z = np.array(profile.points())
+    state["vel"][0][:n] = np.where(fluid, 0.7, 0.0)
+    v = sampler.sample(state, n)
+    a = np.array([v[k] for k in fraction])
+    au = np.array([v[k] for k in velocity])
+    water = z < depth - c.support
+    np.testing.assert_allclose(a[water], 1.0, rtol=0.01)
+    np.testing.assert_array_equal(a[z > depth + c.support], 0.0)
+    np.testing.assert_allclose(au[a > 0] / a[a > 0], 0.7, rtol=1e-12)
+    state["vel"][0][:n] = np.where(fluid, 2.0 * state["pos"][1][:n], 0.0)
+    v = sampler.sample(state, n)
+    inner = water & (z > c.support)
+    u = np.array([v[k] for k in velocity])[inner] / np.array([v[k] for k in fraction])[inner]
+    np.testing.assert_allclose(u, 2.0 * z[inner], rtol=0.01)

@@ -58,7 +58,12 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   toe profile's depth) over the roller's stations, against Murzyn & Chanson (2009) at
   the run's own Fr1, reported; ``st_fs``: the Strouhal number F d1 / v1 of the depth at
   that station (v1 = q / d1), against Chachereau & Chanson (2011), reported (NaN when
-  the window is shorter than 8 samples or no station qualifies; see `fluctuations`).
+  the window is shorter than 8 samples or no station qualifies; see `fluctuations`);
+* ``vmax_decay``: the decay constant k of the wall jet's maximum velocity,
+  Vmax / v1 = exp(-k (x - x1) / d1), fitted to the velocity stations within 20 d1 past
+  the run's mean toe x1 (v1 = Q_up / d1, d1 at the toe), against Chanson's (2010) 0.028,
+  and ``vmax_10d1``, Vmax / v1 ten d1 past the toe (between stations), against
+  exp(-0.28), both reported (`velocity_decay`).
 """
 from __future__ import annotations
 
@@ -68,16 +73,18 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal, froude,
-                                 hager_roller_length, murzyn_chanson_fluctuation,
+from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal,
+                                 chanson_vmax_decay, froude, hager_roller_length, murzyn_chanson_fluctuation,
                                  subcritical_depth_of_momentum)
 from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_flows,
                                 dominant_frequency, flow_rate_mean, fluctuation_profile,
-                                momentum_coefficient, quasi_steady_time, roller_end,
-                                storage_rate, toe_position, toe_statistics)
+                                max_water_velocity, momentum_coefficient, quasi_steady_time,
+                                roller_end, storage_rate, toe_position, toe_statistics,
+                                velocity_decay_rate)
 from benchmarks.scenes.base import G, Scene, Series
 from benchmarks.scenes.params import Param, fail
 from geometry.hydraulic_jump import build_hydraulic_jump
+from geometry.probes import VelocityProfile
 
 FLOW_TOLERANCE = 0.03
 DEPTH_TOLERANCE = 0.03
@@ -91,6 +98,7 @@ ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller len
 JET_BAND = 2.0  # interFoam's jet band: below JET_BAND x the inflow depth (mesh_bands)
 WATER_BAND = 1.5  # interFoam's air band: above WATER_BAND x d2 (mesh_bands)
 MIN_SPECTRUM_SAMPLES = 8  # st_fs: NaN with fewer samples in the window
+VMAX_FIT = 20.0  # vmax_decay: stations up to 20 d1 past the toe (the thesis: Vmax levels off beyond)
 
 PARAMS = (
     Param("case", int, 5, doc="Chachereau & Chanson case 1-10; 0: the flow from fr1 and d1",
@@ -286,7 +294,9 @@ class HydraulicJump(Scene):
             lr_ref = float("nan")
         out["roller_length"] = Metric("roller_length", end - stats.mean, lr_ref,
                                       (end - stats.mean - lr_ref) / lr_ref if lr_ref > 0 else None, "m")
-        derived = self.build_geometry(p, None).parameters["derived"]
+        geometry = self.build_geometry(p, None)
+        derived = geometry.parameters["derived"]
+        out.update(velocity_decay(series, geometry.probes, stats.mean, d1m, out["Q_up"].value / d1m, t0))
         storage = storage_rate(t, x, profile, derived["x_q_up"], derived["x_q_down"], t0)
         out["storage_rate"] = Metric("storage_rate", storage / q, None, None, "-")
         flows, basis = balance_flows(t, series.columns, ("Q_up", "Q_down"), t0)
@@ -384,6 +394,37 @@ class JumpFluctuations(NamedTuple):
     def frequency_ref(self) -> float:
         """Chachereau & Chanson's F = St_fs v1 / d1 [Hz]."""
         return float(self.st_fs_ref * self.v1 / self.d1) if self.d1 > 0 else float("nan")
+
+
+def velocity_stations(series: Series, probes, toe: float, v1: float,
+                      t0: float) -> tuple[np.ndarray, np.ndarray]:
+    """(x - toe, Vmax / v1) of every velocity profile the series has
+    (`geometry.probes.VelocityProfile`, `benchmarks.metrics.max_water_velocity` over
+    [t0, end]), in x order; empty in series written before 2026-12-22."""
+    stations = sorted((pr for pr in probes if isinstance(pr, VelocityProfile)
+                       and f"{pr.name}:a:0" in series.columns), key=lambda pr: pr.x)
+    vmax = []
+    for pr in stations:
+        fraction, velocity = pr.columns()
+        vmax.append(max_water_velocity(series.t, np.stack([series.columns[c] for c in fraction], axis=1),
+                                       np.stack([series.columns[c] for c in velocity], axis=1), t0))
+    return np.array([pr.x for pr in stations]) - toe, np.array(vmax) / v1
+
+
+def velocity_decay(series: Series, probes, toe: float, d1: float, v1: float,
+                   t0: float) -> dict[str, Metric]:
+    """``vmax_decay`` and ``vmax_10d1`` (module docstring); none without velocity
+    profiles in the series."""
+    if not (d1 > 0 and v1 > 0):
+        return {}
+    x, ratio = velocity_stations(series, probes, toe, v1, t0)
+    if not x.size:
+        return {}
+    k = velocity_decay_rate(x, ratio, d1, VMAX_FIT * d1)
+    at10 = float(np.interp(10.0 * d1, x, ratio)) if x[0] <= 10.0 * d1 <= x[-1] else math.nan
+    return {"vmax_decay": Metric.against("vmax_decay", k, 0.028, "-", None, relative=True),
+            "vmax_10d1": Metric.against("vmax_10d1", at10, float(chanson_vmax_decay(10.0 * d1, 0.0, d1)),
+                                        "-", None, relative=True)}
 
 
 def jet_depth_at_toe(x, mean_profile, toe_mean: float, rise: float = 1.25) -> float:
