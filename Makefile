@@ -74,8 +74,11 @@ ci: setup
 # The ci matrix again, each run alone on the whole machine (one at a time; SPH on every
 # numba thread, interFoam decomposed over every core: --foam-procs): the wall time of
 # each ci run on 2 cores, the bound of issues 3 and 4. Results in results/ci-alone
-# (their own stamps: the process count is part of a run's spec), table matrix.md.
+# (their own stamps: the process count is part of a run's spec), table matrix.md. The
+# OpenMP workers spin between loops (OMP_WAIT_POLICY=ACTIVE, so the SPH step's light
+# passes are threaded too: sph/config.py), right for a machine to oneself.
 NPROC ?= $(shell nproc)
+ci-alone: export OMP_WAIT_POLICY = ACTIVE
 ci-alone: setup
 	$(call run_matrix,ci,,,1,ci-alone,--foam-procs $(NPROC))
 
