@@ -16,6 +16,20 @@ from sph.probes import ProbeSampler, kernel_marginal_table
 from sph.step import ARRAY_ARGS, make_step
 
 
+def _tank_at_rest(geo, dp: float, reach: int = 1):
+    """(config, grid, state, n active, top of the bounding box) of a tank at rest, sorted and
+    with its pressure from the equation of state (the step's `refresh`)."""
+    c = SolverConfig(dp=dp, c0=20.0)
+    parts = sample_particles(geo, dp)
+    m = 4 * dp + c.support
+    x0, z0, x1, z1 = geo.bbox
+    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0, reach=reach)
+    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
+    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
+    n = make_step(c, grid).refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    return c, grid, state, n, z1
+
+
 @pytest.mark.parametrize("kernel", ["wendland_c2", "cubic_spline"])
 def test_marginal_integrates_to_one(kernel):
     c = SolverConfig(dp=0.01, c0=10.0, kernel=kernel)
@@ -32,15 +46,7 @@ def test_tank_depth_and_pressure_at_rest(reach):
     depth, dp = 0.3, 0.01
     geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth,
                             gauges=[("mid", 0.25), ("wall", 0.0)], pressure_sensors=[("p", 0.25, 0.1)])
-    c = SolverConfig(dp=dp, c0=20.0)
-    parts = sample_particles(geo, dp)
-    m = 4 * dp + c.support
-    x0, z0, x1, z1 = geo.bbox
-    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0, reach=reach)
-    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
-    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
-    plan = make_step(c, grid)
-    n = plan.refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    c, grid, state, n, z1 = _tank_at_rest(geo, dp, reach)
     values = ProbeSampler(c, grid, geo.probes, z_limit=z1).sample(state, n)
     fluid = state["fluid"][:n] > 0
     expected = float(np.mean(state["mass"][:n][fluid])) / c.rho0 / dp * (depth / dp)  # mass per length / rho0
@@ -61,15 +67,7 @@ def test_flow_section_momentum_flux_and_its_coefficient():
     geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth,
                             gauges=[("mid", 0.25)])
     probes = [*geo.probes, FlowSection("q", x=0.25, z0=0.0, z1=0.5)]
-    c = SolverConfig(dp=dp, c0=20.0)
-    parts = sample_particles(geo, dp)
-    m = 4 * dp + c.support
-    x0, z0, x1, z1 = geo.bbox
-    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0)
-    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
-    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
-    plan = make_step(c, grid)
-    n = plan.refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    c, grid, state, n, z1 = _tank_at_rest(geo, dp)
     sampler = ProbeSampler(c, grid, probes, z_limit=z1)
     assert sampler.names[-2:] == ["q", "q:momentum"]
     fluid = state["fluid"][:n] > 0
@@ -93,14 +91,7 @@ def test_velocity_profile_is_the_shepard_velocity_of_the_water():
     depth, dp = 0.3, 0.01
     geo = build_hydrostatic(tank_length=0.5, tank_height=0.5, water_depth=depth)
     profile = VelocityProfile("U", x=0.25, z0=0.0, z1=0.5, n=10)  # z = 0.025, 0.075, ... 0.475
-    c = SolverConfig(dp=dp, c0=20.0)
-    parts = sample_particles(geo, dp)
-    m = 4 * dp + c.support
-    x0, z0, x1, z1 = geo.bbox
-    grid = make_grid(2, (x0 - m, z0 - m), (x1 + m, z1 + m), c.support, 0.0)
-    rho = hydrostatic_initial_density(c, parts.pos, parts.kind)
-    state = allocate_state(c, grid, parts.pos, parts.kind, parts.body, rho)
-    n = make_step(c, grid).refresh(state.n, *[state[k] for k in ARRAY_ARGS])
+    c, grid, state, n, z1 = _tank_at_rest(geo, dp)
     sampler = ProbeSampler(c, grid, [*geo.probes, profile], z_limit=z1)
     fraction, velocity = profile.columns()
     assert sampler.names[-20:] == fraction + velocity

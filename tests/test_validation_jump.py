@@ -32,6 +32,7 @@ import pytest
 from benchmarks.matrix import load, spec_of
 from benchmarks.uncertainty import window_mean
 from ci_runs import ci_run
+from jump_checks import assert_wall_jet_decays
 from geometry.series import read_series
 
 CI_TOLERANCE = 0.05
@@ -113,19 +114,8 @@ def test_case5_supercritical_to_subcritical(case5):
 
 @pytest.mark.slow
 def test_case5_wall_jet_decays_past_the_toe(case5):
-    """The jet's maximum velocity (the time-mean water velocity's profile maximum at
-    the velocity stations, `benchmarks.scenes.hydraulic_jump.velocity_decay`) must fall
-    downstream of the toe (decay constant > 0) and, ten d1 past it, lie between the
-    tailwater's mean velocity (q / d2 over v1 = q / d1: d1 / d2, which no profile's
-    maximum can be below) and v1. Chanson's (2010) exp(-0.28) = 0.756 and k = 0.028 are
-    reported, not held: the ci runs' figures are in README (the thesis's SPH decayed
-    too fast)."""
-    m = case5["metrics"]
-    k, at10 = m["vmax_decay"]["value"], m["vmax_10d1"]["value"]
-    floor = m["d1_at_toe"]["value"] / m["d2"]["value"]
-    print(f"vmax_decay {k:.4f} (Chanson 0.028), Vmax/v1 at 10 d1 {at10:.3f} (0.756), floor {floor:.3f}")
-    assert k > 0.0, m["vmax_decay"]
-    assert floor < at10 < 1.0, (floor, m["vmax_10d1"])
+    """The wall jet slows past the toe, within physical bounds (`jump_checks`)."""
+    assert_wall_jet_decays(case5["metrics"])
 
 
 def _specific_energy(d: float, q: float, g: float = 9.81) -> float:
