@@ -61,8 +61,8 @@ toe), ``d2`` at min(toe + 6 d2, x_end - d2) (the end of the jump, length about 6
 x_end the outlet or the sill)
 and, tank layout, ``tank_level`` mid-tank. All vertical probe lines span z = 0 to the top.
 VelocityProfiles ``U0``, ``U1``, ... at x = toe_distance + k d1, k in VELOCITY_STATIONS
-(those upstream of ``Q_down``), VELOCITY_POINTS points over z = 0 .. min(1.25 d2, top):
-the wall jet's velocity profiles for the decay of its maximum velocity.
+(those between ``Q_up`` and the ``d2`` gauge: not in an outlet's absorbing layer),
+VELOCITY_POINTS points over z = 0 .. min(1.25 d2, top): the wall jet's velocity profiles for the decay of its maximum velocity.
 
 Flow: exactly one of v1, fr1 (= v1 / sqrt(g d1)) and q (= d1 v1, per unit width) may be
 given; none gives Chachereau & Chanson's case 5 (q = 0.0468 / 0.5 m^2/s with the default
@@ -100,10 +100,12 @@ GATE_LIPS = {"flat": GATE_CONTRACTION, "round": 1.0}  # lip shape -> contraction
 GATE_ARC_SEGMENTS = 32  # polyline segments of a round lip's half circle
 FLUME_LENGTH = 3.2  # Chachereau & Chanson's flume [m]: the shortest default channel
 HEADROOM = 2.0
-#: VelocityProfile stations, in inflow depths d1 downstream of the expected toe (the
-#: developing shear layer, where Chanson's (2010) maximum-velocity decay is fitted), and
-#: the points of each over 0 .. 1.25 d2.
-VELOCITY_STATIONS = (0, 4, 8, 12, 16, 20, 24)
+#: VelocityProfile stations, in inflow depths d1 from the expected toe: every 4 d1 from
+#: 16 d1 upstream (a toe that settles upstream) to 32 d1 downstream of it (the developing
+#: shear layer, where Chanson's (2010) maximum-velocity decay is fitted, past a toe that
+#: settles downstream; no further than the d2 gauge), and the points of each over
+#: 0 .. 1.25 d2.
+VELOCITY_STATIONS = tuple(range(-16, 33, 4))
 VELOCITY_POINTS = 40
 """The channel's default height is (1 + HEADROOM) d2: interFoam loses to the atmosphere
 patch what its roller throws past the top (SPH's particles fall back), so the top must
@@ -362,7 +364,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
               DepthGauge(name="d2", x=x_d2, z_bed=0.0, z_top=Hc)]
     if tank:
         probes.append(DepthGauge(name="tank_level", x=0.5 * (xb - t), z_bed=0.0, z_top=Ht))
-    stations = [x_toe + k * d1 for k in VELOCITY_STATIONS if x_toe + k * d1 < x_sill - d2]
+    stations = [x_toe + k * d1 for k in VELOCITY_STATIONS if 0.1 * x_toe < x_toe + k * d1 <= x_d2]
     probes += [VelocityProfile(name=f"U{i}", x=x, z0=0.0, z1=min(1.25 * d2, Hc), n=VELOCITY_POINTS)
                for i, x in enumerate(stations)]
 

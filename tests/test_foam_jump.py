@@ -76,7 +76,9 @@ def test_flow_sections_are_planned_on_vertical_lines():
     plan = plan_probes(geo, cell_size=CELL, thickness=CELL)
     assert [f.name for f in plan.flows] == ["Q_up", "Q_down", "Q_d2"]
     profiles = [pr for pr in geo.probes if isinstance(pr, VelocityProfile)]
-    assert [pr.name for pr in profiles] == [f"U{i}" for i in range(7)]
+    toe, d1 = geo.parameters["derived"]["toe_x"], geo.parameters["d1"]
+    assert [pr.x for pr in profiles] == pytest.approx([toe + k * d1 for k in range(-16, 25, 4)])
+    assert [pr.name for pr in profiles] == [f"U{i}" for i in range(11)]  # to the d2 gauge, toe + 26 d1
     assert plan.names == ([f"toe:{i}" for i in range(11)] + ["d1", "d2", "Q_up", "Q_down", "Q_d2",
                                                              "Q_up:momentum", "Q_down:momentum",
                                                              "Q_d2:momentum"]
