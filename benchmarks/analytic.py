@@ -245,6 +245,9 @@ def hager_roller_length(d1, fr1):
     return np.asarray(d1, dtype=float) * (160.0 * np.tanh(fr1 / 20.0) - 12.0)
 
 
+CHANSON_VMAX_DECAY = 0.028  # k of Vmax / v1 = exp(-k (x - x1) / d1), Chanson (2010)
+
+
 def chanson_vmax_decay(x, x1: float, d1: float):
     """Decay of the maximum velocity in the jump's shear layer, Vmax / v1.
 
@@ -253,7 +256,7 @@ def chanson_vmax_decay(x, x1: float, d1: float):
     Chanson (2010), Convective transport of air bubbles in strong hydraulic jumps,
     Int. J. Multiphase Flow 36(10); quoted in the thesis, paper C, eq. (3).
     """
-    return np.exp(-0.028 * (np.asarray(x, dtype=float) - x1) / d1)
+    return np.exp(-CHANSON_VMAX_DECAY * (np.asarray(x, dtype=float) - x1) / d1)
 
 
 def murzyn_chanson_fluctuation(fr1):

@@ -207,7 +207,8 @@ def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
     reader = AlphaReader(case_dir, n_cells)
     wd = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in depths]
     wf = [[lines[i].weights(z0, z1) for i in cols] for cols, z0, z1 in flows]
-    pc = [[point_cells(lines[i], z) for i in cols] for cols, z in points]
+    # the cells under every profile point, one row per line of its profile: (2, n_points)
+    pc = [np.stack([point_cells(lines[i], z) for i in cols]) for cols, z in points]
     n_points = sum(len(z) for _, z in points)
     need_u = bool(flows) or n_points > 0
     times, drows, frows, mrows, prows, urows = [], [], [], [], [], []
@@ -217,14 +218,21 @@ def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
         a = np.clip(reader.alpha(name), 0.0, 1.0)
         drows.append([float(np.mean([a[lines[i].cells] @ w for i, w in zip(cols, ws)]))
                       for (cols, _, _), ws in zip(depths, wd)])
-        ux = reader.field(name, "U", 3)[:, 0] if need_u else None
-        au = None if ux is None else a * ux
-        frows.append([float(np.mean([au[lines[i].cells] @ w for i, w in zip(cols, ws)]))
-                      for (cols, _, _), ws in zip(flows, wf)])
-        mrows.append([float(np.mean([(au * ux)[lines[i].cells] @ w for i, w in zip(cols, ws)]))
-                      for (cols, _, _), ws in zip(flows, wf)])
-        prows.append([v for cells in pc for v in np.mean([a[c] for c in cells], axis=0)])
-        urows.append([v for cells in pc for v in np.mean([au[c] for c in cells], axis=0)])
+        if need_u:
+            ux = reader.field(name, "U", 3)[:, 0]
+            au = a * ux
+            auu = au * ux
+            frows.append([float(np.mean([au[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                          for (cols, _, _), ws in zip(flows, wf)])
+            mrows.append([float(np.mean([auu[lines[i].cells] @ w for i, w in zip(cols, ws)]))
+                          for (cols, _, _), ws in zip(flows, wf)])
+            prows.append(np.concatenate([a[c].mean(axis=0) for c in pc]) if pc else [])
+            urows.append(np.concatenate([au[c].mean(axis=0) for c in pc]) if pc else [])
+        else:
+            frows.append([])
+            mrows.append([])
+            prows.append([])
+            urows.append([])
         times.append(t)
     n = len(times)
     return LineSamples(np.array(times), np.array(drows, float).reshape(n, len(depths)),

@@ -358,8 +358,7 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
         style = mesh_style(style)
     bands = check_bands(bands)
     regions, bounds = _specs(geometry)
-    split = rectangle_pieces(regions, cut_points(bounds, bands)) \
-        if style in (None, MeshStyle.STRUCTURED) else None
+    split = structured_pieces(geometry, bands) if style in (None, MeshStyle.STRUCTURED) else None
     if style == MeshStyle.STRUCTURED and split is None:
         raise ValueError(f"scene {geometry.scene!r}: style structured needs rectilinear regions")
     if bands and split is None:

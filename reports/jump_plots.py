@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.analytic import chanson_vmax_decay
+from benchmarks.analytic import CHANSON_VMAX_DECAY, chanson_vmax_decay
 from benchmarks.metrics import amplitude_spectrum
 from benchmarks.scenes import SCENES, Series
 from benchmarks.scenes.hydraulic_jump import TOE_TOLERANCE, VMAX_FIT, velocity_stations
@@ -36,7 +36,8 @@ def _value(run: Run, name: str) -> float:
 
 
 def _loaded(case: Case) -> list[tuple[Run, np.ndarray, dict, dict]]:
-    """(run, t, columns, derived geometry parameters) of every run with a series."""
+    """(run, t, columns, derived geometry parameters) of every run with a series; the
+    run's probes are in ``derived["probes"]`` of this copy (the geometry is built once)."""
     scene = SCENES.get(SCENE)
     out = []
     for run in case.runs:
@@ -45,10 +46,10 @@ def _loaded(case: Case) -> list[tuple[Run, np.ndarray, dict, dict]]:
             continue
         _, t, cols = s
         try:
-            derived = scene.build_geometry(run.params, None).parameters["derived"]
+            geometry = scene.build_geometry(run.params, None)
         except Exception:  # noqa: BLE001 - a run whose parameters no longer build: no figure
             continue
-        out.append((run, t, cols, derived))
+        out.append((run, t, cols, {**geometry.parameters["derived"], "probes": geometry.probes}))
     return out
 
 
@@ -173,15 +174,14 @@ def spectrum_plot(case: Case, flucts, files_dir: Path):
 
 
 def vmax_plot(case: Case, loaded, files_dir: Path):
-    scene = SCENES[SCENE]
     fig, ax = plt.subplots(figsize=(7, 4))
     xi_max = 0.0
-    for run, t, cols, _ in loaded:
+    for run, t, cols, derived in loaded:
         toe, d1, q = _value(run, "toe_mean"), _value(run, "d1_at_toe"), _value(run, "Q_up")
         if not (np.isfinite(toe) and d1 > 0 and q > 0):
             continue
-        probes = scene.build_geometry(run.params, None).probes
-        x, ratio = velocity_stations(Series(t, cols), probes, toe, q / d1, t[-1] - run.params["window"])
+        x, ratio = velocity_stations(Series(t, cols), derived["probes"], toe, q / d1,
+                                     t[-1] - run.params["window"])
         if not x.size:
             continue
         ax.plot(x / d1, ratio, **style(run) | {"marker": MARKER.get(run.solver, "^")})
@@ -191,7 +191,7 @@ def vmax_plot(case: Case, loaded, files_dir: Path):
         return None
     xi = np.linspace(0.0, xi_max, 100)
     ax.plot(xi, chanson_vmax_decay(xi, 0.0, 1.0), color="k", linestyle="--", lw=1.0,
-            label="Chanson (2010): exp(-0.028 (x - x1) / d1)")
+            label=f"Chanson (2010): exp(-{CHANSON_VMAX_DECAY:g} (x - x1) / d1)")
     ax.axvspan(0.0, VMAX_FIT, color="k", alpha=0.05, label=f"fit range of vmax_decay (<= {VMAX_FIT:g} d1)")
     return _finish(
         case, fig, ax, "(x - x1) / d1", "Vmax / v1", "maximum velocity of the wall jet", files_dir, "vmax",

@@ -73,8 +73,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, belanger_d2, chachereau_strouhal,
-                                 chanson_vmax_decay, froude, hager_roller_length, murzyn_chanson_fluctuation,
+from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, CHANSON_VMAX_DECAY, belanger_d2,
+                                 chachereau_strouhal, chanson_vmax_decay, froude, hager_roller_length, murzyn_chanson_fluctuation,
                                  subcritical_depth_of_momentum)
 from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_flows,
                                 dominant_frequency, flow_rate_mean, fluctuation_profile,
@@ -422,7 +422,7 @@ def velocity_decay(series: Series, probes, toe: float, d1: float, v1: float,
         return {}
     k = velocity_decay_rate(x, ratio, d1, VMAX_FIT * d1)
     at10 = float(np.interp(10.0 * d1, x, ratio)) if x[0] <= 10.0 * d1 <= x[-1] else math.nan
-    return {"vmax_decay": Metric.against("vmax_decay", k, 0.028, "-", None, relative=True),
+    return {"vmax_decay": Metric.against("vmax_decay", k, CHANSON_VMAX_DECAY, "-", None, relative=True),
             "vmax_10d1": Metric.against("vmax_10d1", at10, float(chanson_vmax_decay(10.0 * d1, 0.0, d1)),
                                         "-", None, relative=True)}
 
