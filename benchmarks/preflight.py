@@ -58,5 +58,8 @@ def preflight(spec: RunSpec, config, out: Path, *, resume: bool, interval) -> fl
     if resume:
         check_resume(spec, config, out)
     if spec.solver == "openfoam":
+        from benchmarks.scenes.foam_options import check_foam_options  # noqa: PLC0415
+
+        check_foam_options(spec.solver_options)
         check_openfoam(spec)
     return value

@@ -137,7 +137,8 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
                    max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress,
                    style=o.get("mesh", "auto"), bands=bands,
                    settings={"outlet_sponge": o.get("outlet_sponge", 0.0),
-                             "turbulence": o.get("turbulence", "laminar")})
+                             "turbulence": o.get("turbulence", "laminar"),
+                             "no_slip": o.get("no_slip", True)})
     rec = _base_record(spec)
     d = res.to_dict()
     rec.update({
@@ -150,7 +151,8 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
         "solver_settings": {"max_co": o["max_co"], "n_procs": d["n_procs"],
                             "mesh": o.get("mesh", "auto"), "bands": bands_record(bands),
                             "outlet_sponge": o.get("outlet_sponge", 0.0),
-                            "turbulence": o.get("turbulence", "laminar")},
+                            "turbulence": o.get("turbulence", "laminar"),
+                            "no_slip": o.get("no_slip", True)},
         "files": {"probes": "probes.csv", "case": "case", "log": d["log_path"],
                   "geometry": f"geometry/{geometry.scene}.msh"},
     })

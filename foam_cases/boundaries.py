@@ -1,7 +1,7 @@
 """Boundary conditions of the interFoam patches, per boundary kind (OpenFOAM v1912).
 
 `bc` gives the entry of one field on one patch: walls no-slip (``noSlip``,
-``fixedFluxPressure``, ``zeroGradient``); the atmosphere open
+``fixedFluxPressure``, ``zeroGradient``; free slip, ``slip``, with ``no_slip=False``); the atmosphere open
 (``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0, ``inletOutlet`` alpha = 0
 inflow); front/back ``empty``; a prescribed supercritical inflow per face (alpha.water
 and U ``fixedValue`` below d1, p_rgh ``fixedFluxPressure``); and a patch that holds a
@@ -94,13 +94,14 @@ def _typed_list(values: np.ndarray) -> tuple:
 
 
 def bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
-        open_: OpenBoundaries | None = None) -> dict:
+        open_: OpenBoundaries | None = None, no_slip: bool = True) -> dict:
     """The boundary condition of `field_name` on a patch of this kind (None: empty);
-    INLET and OUTLET need `open_` (their values per face)."""
+    INLET and OUTLET need `open_` (their values per face). A wall is no-slip, U = 0, or
+    with ``no_slip=False`` free slip (zero normal velocity, zero tangential stress)."""
     if kind is None:
         return {"type": "empty"}
     if kind == BoundaryKind.WALL:
-        return {"U": {"type": "noSlip"},
+        return {"U": {"type": "noSlip" if no_slip else "slip"},
                 "p_rgh": {"type": "fixedFluxPressure", "value": 0.0},
                 ALPHA: {"type": "zeroGradient"}}[field_name]
     if kind == BoundaryKind.ATMOSPHERE:

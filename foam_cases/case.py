@@ -111,6 +111,7 @@ class CaseSettings:
     write_precision: int = 10
     outlet_sponge: float = 0.0  # absorbing layer ahead of a held outlet, in held depths
     turbulence: str = "laminar"  # foam_cases.turbulence.TURBULENCE_MODELS
+    no_slip: bool = True  # walls: U = 0 (False: free slip, the ``slip`` condition)
 
     def __post_init__(self) -> None:
         for name in ("end_time", "output_interval", "max_co", "gravity", "rho_water",
@@ -130,6 +131,11 @@ class CaseSettings:
         if self.turbulence not in TURBULENCE_MODELS:
             raise ValueError(f"turbulence must be one of {TURBULENCE_MODELS}, "
                              f"got {self.turbulence!r}")
+        if not isinstance(self.no_slip, bool):
+            raise ValueError(f"no_slip must be true or false, got {self.no_slip!r}")
+        if not self.no_slip and self.turbulence == "kOmegaSST":
+            raise ValueError("no_slip = false with turbulence = kOmegaSST: the k-omega SST "
+                             "wall functions need no-slip walls; use laminar or smagorinsky")
 
     @property
     def alpha_co(self) -> float:
@@ -197,7 +203,7 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
 
 
 def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal,
-           open_: OpenBoundaries | None = None) -> CaseFile:
+           open_: OpenBoundaries | None = None, no_slip: bool = True) -> CaseFile:
     cls = "volVectorField" if name == "U" else "volScalarField"
     if cls == "volScalarField" and isinstance(internal, np.ndarray):
         if np.all(internal == internal.flat[0]):
@@ -208,7 +214,7 @@ def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal,
     return CaseFile(f"0/{name}", {
         "dimensions": dims,
         "internalField": internal,
-        "boundaryField": {p: bc(k, name, p, open_) for p, k in mesh.patch_kinds.items()},
+        "boundaryField": {p: bc(k, name, p, open_, no_slip) for p, k in mesh.patch_kinds.items()},
     }, cls)
 
 
@@ -222,9 +228,11 @@ def alpha_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None) -
     return _field(mesh, ALPHA, DimensionSet(), internal, open_)
 
 
-def u_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None) -> CaseFile:
-    """0/U with a uniform vector or one vector per cell ((n, 3))."""
-    return _field(mesh, "U", DimensionSet(length=1, time=-1), internal, open_)
+def u_field(mesh: FoamMesh, internal, open_: OpenBoundaries | None = None,
+            no_slip: bool = True) -> CaseFile:
+    """0/U with a uniform vector or one vector per cell ((n, 3)); walls no-slip, or free
+    slip with ``no_slip=False``."""
+    return _field(mesh, "U", DimensionSet(length=1, time=-1), internal, open_, no_slip)
 
 
 # ---------------------------------------------------------------- system/
@@ -481,7 +489,7 @@ def case_files(geometry: SceneGeometry, mesh: FoamMesh, settings: CaseSettings,
         gravity(settings),
         h_ref(geometry),
         *turbulence_files(geometry, mesh, settings, open_),
-        u_field(mesh, np.zeros(3), open_),
+        u_field(mesh, np.zeros(3), open_, settings.no_slip),
         p_rgh_field(mesh, 0.0, open_),
         alpha_field(mesh, 0.0, open_),
     ]

@@ -151,7 +151,7 @@ def initialise_pressure(case: Path, geometry: SceneGeometry, mesh: FoamMesh, s: 
     files = [p_rgh_field(mesh, values, open_)]
     if not mesh.conforming:
         alpha, u = region_fields(geometry, centres, initial_velocities(geometry))
-        files += [alpha_field(mesh, alpha, open_), u_field(mesh, u, open_)]
+        files += [alpha_field(mesh, alpha, open_), u_field(mesh, u, open_, s.no_slip)]
     paths = {f.path for f in files}
     write_case(case, files, {k: v for k, v in (extra or {}).items() if k in paths})
 

@@ -92,6 +92,8 @@ RANGES = [
     (["dam-break", "--solver", "openfoam", "--set", "max_co=10"], "max_co='10'"),
     (["dam-break", "--solver", "openfoam", "--set", "n_procs=0"], "n_procs='0'"),
     (["dam-break", "--solver", "openfoam", "--set", "cell_factor=100"], "cell_factor='100'"),
+    (["hydraulic-jump", "--solver", "openfoam", "--set", "no_slip=false", "--set",
+      "turbulence=kOmegaSST"], "no_slip=False is not allowed: only true with turbulence='kOmegaSST'"),
 ]
 
 

@@ -23,6 +23,7 @@ exceeds (d1 + d2) / 2, interpolated between that station and the one before.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import meshio
 import numpy as np
@@ -40,6 +41,7 @@ from foam_cases.mesh import MeshStyle, write_extruded_msh
 from foam_cases.probes import plan_probes
 from foam_cases.run import build_mesh
 from geometry.hydraulic_jump import build_hydraulic_jump
+from geometry.model import BoundaryKind
 from geometry.probes import VelocityProfile
 
 from ci_runs import ci_run
@@ -155,6 +157,14 @@ def test_inlet_and_outlet_conditions_from_the_parameters(openfoam, tmp_path):
     assert alpha_out["type"] == "inletOutlet"
     np.testing.assert_array_equal(alpha_out["inletValue"], (z < derived["d2"]).astype(float))
     assert files["0/U"]["outlet"]["type"] == "pressureInletOutletVelocity"
+    # walls no-slip by default; --set no_slip=false makes them free slip and nothing else
+    walls = [p for p, k in mesh.patch_kinds.items() if k == BoundaryKind.WALL]
+    assert walls and all(files["0/U"][p] == {"type": "noSlip"} for p in walls)
+    slip = next(f.entries["boundaryField"] for f in case_files(geo, mesh, replace(s, no_slip=False))
+                if f.path == "0/U")
+    assert all(slip[p] == {"type": "slip"} for p in walls)
+    assert {p: v["type"] for p, v in slip.items() if p not in walls} == {
+        p: v["type"] for p, v in files["0/U"].items() if p not in walls}
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@ scene's own). The mesh cell size is the run's dp (`--resolution` / `--dp`), so S
 OpenFOAM at one resolution have the same spacing, unless ``cell_factor`` scales it."""
 from __future__ import annotations
 
-from benchmarks.scenes.params import Param
+from benchmarks.scenes.params import Param, fail
 
 FOAM_PARAMS: tuple[Param, ...] = (
     Param("max_co", float, 0.5, doc="interFoam maxCo and maxAlphaCo (adjustTimeStep)", lo=0.01, hi=5.0),
@@ -24,6 +24,15 @@ FOAM_PARAMS: tuple[Param, ...] = (
     Param("air_cell_factor", float, 2.0, doc="structured mesh: cell height / cell size in the "
           "scene's air band (the jump: above 1.5 d2; Scene.mesh_bands); 1: uniform",
           lo=1.0, hi=8.0),
+    Param("no_slip", bool, True, doc="walls: no-slip, U = 0 (false: free slip, OpenFOAM's "
+          "slip; not with kOmegaSST, whose wall functions need no-slip walls)"),
     Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
           "length in held depths (geometry.sponge, as SPH's); 0: none", lo=0.0, hi=20.0),
 )
+
+
+def check_foam_options(options: dict) -> None:
+    """SceneError for OpenFOAM options that cannot run together, before any meshing."""
+    if not options.get("no_slip", True) and options.get("turbulence") == "kOmegaSST":
+        fail("no_slip", False, "only true with turbulence='kOmegaSST' (its wall functions "
+             "need no-slip walls); free slip runs laminar or smagorinsky")
