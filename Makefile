@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -85,6 +85,12 @@ ci-alone: setup
 # The full matrix (all presets, all resolutions) and its report.
 bench: setup
 	$(call run_matrix,full)
+
+# The ten jump cases in the tank layout at ci (benchmarks/matrices/jump-cases.toml):
+# the flow each lets under the real gate, two runs at once. Results in
+# results/jump-cases.
+bench-jump-cases: setup
+	$(call run_matrix,jump-cases,,,2)
 
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup
