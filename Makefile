@@ -103,9 +103,10 @@ bench-sph-perf: setup
 stability: setup
 	$(call run_matrix,stability,$(PY) -m benchmarks.stability $(RESULTS)/stability || rc=1;,allow-unstable)
 
-# The report of each matrix folder that exists (results/ci, results/full,
-# results/stability), from whatever summaries are there; REPORT_DIRS=path picks others.
-REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/full $(RESULTS)/stability)
+# The report of each matrix folder that exists (results/ci, results/ci-alone,
+# results/full, results/jump-cases, results/stability), from whatever summaries are
+# there; REPORT_DIRS=path picks others.
+REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/ci-alone $(RESULTS)/full $(RESULTS)/jump-cases $(RESULTS)/stability)
 report: setup
 	@[ -n "$(strip $(REPORT_DIRS))" ] || { echo "report: no results in $(RESULTS)/ci or $(RESULTS)/full (run make ci)" >&2; exit 1; }
 	@for d in $(REPORT_DIRS); do $(PY) -m reports $$d || exit $$?; done
