@@ -1,9 +1,9 @@
 """Boundary conditions of the interFoam patches, per boundary kind (OpenFOAM v1912).
 
 `bc` gives the entry of one field on one patch: walls no-slip (``noSlip``,
-``fixedFluxPressure``, ``zeroGradient``; free slip, ``slip``, with ``no_slip=False``); the atmosphere open
-(``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0, ``inletOutlet`` alpha = 0
-inflow); front/back ``empty``; a prescribed supercritical inflow per face (alpha.water
+``fixedFluxPressure``, ``zeroGradient``; free slip, ``slip``, with ``no_slip=False``);
+the atmosphere open (``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0,
+``inletOutlet`` alpha = 0 inflow); front/back ``empty``; a prescribed supercritical inflow per face (alpha.water
 and U ``fixedValue`` below d1, p_rgh ``fixedFluxPressure``); and a patch that holds a
 still-water level by its static pressure p (``prghPressure``; the tailwater outlet and a
 reservoir's level inlet). Why p and not p_rgh is held: see `foam_cases.case`.

@@ -81,7 +81,7 @@ from foam_cases.sponge import SpongeSlab, sponge_slabs
 from foam_cases.sponge import fv_options as sponge_fv_options
 from foam_cases.sponge import topo_set_actions as sponge_actions
 from foam_cases.turbulence import (TURBULENCE_MODELS, nut_entries, rans_entries,
-                                   turbulence_properties)
+                                   turbulence_properties, wall_conflict)
 
 NON_ORTHOGONAL_LIMIT = 0.33
 """psi of the ``limited corrected`` snGrad and laplacian schemes: the explicit
@@ -133,9 +133,10 @@ class CaseSettings:
                              f"got {self.turbulence!r}")
         if not isinstance(self.no_slip, bool):
             raise ValueError(f"no_slip must be true or false, got {self.no_slip!r}")
-        if not self.no_slip and self.turbulence == "kOmegaSST":
-            raise ValueError("no_slip = false with turbulence = kOmegaSST: the k-omega SST "
-                             "wall functions need no-slip walls; use laminar or smagorinsky")
+        conflict = wall_conflict(self.turbulence, self.no_slip)
+        if conflict:
+            raise ValueError(f"no_slip = {self.no_slip} with turbulence = {self.turbulence}: "
+                             f"{conflict}")
 
     @property
     def alpha_co(self) -> float:

@@ -83,6 +83,16 @@ def rans_inflow(speed: float, nu_water: float) -> tuple[float, float]:
     return k0, k0 / (INFLOW_EDDY_RATIO * nu_water)
 
 
+def wall_conflict(turbulence: str, no_slip: bool) -> str | None:
+    """Why walls with this slip condition cannot run under this closure (None: they
+    can): k-omega SST's wall functions (kqRWallFunction, omegaWallFunction,
+    nutkWallFunction; the log law of a wall at rest) assume a no-slip wall."""
+    if turbulence == "kOmegaSST" and not no_slip:
+        return ("the k-omega SST wall functions need no-slip walls; free slip runs laminar "
+                "or smagorinsky")
+    return None
+
+
 def rans_entries(patches, speed: float, nu_water: float) -> dict[str, dict]:
     """{"k": ..., "omega": ..., "nut": ...} field entries of k-omega SST: `patches` maps
     patch name -> kind (a `geometry.model.BoundaryKind`, None: empty)."""
@@ -110,4 +120,4 @@ def rans_entries(patches, speed: float, nu_water: float) -> dict[str, dict]:
 
 __all__ = ["INFLOW_EDDY_RATIO", "INFLOW_INTENSITY", "SMAGORINSKY_CE", "SMAGORINSKY_CS",
            "TURBULENCE_MODELS", "nut_entries", "rans_entries", "rans_inflow", "smagorinsky_ck",
-           "turbulence_properties"]
+           "turbulence_properties", "wall_conflict"]

@@ -32,7 +32,11 @@ FOAM_PARAMS: tuple[Param, ...] = (
 
 
 def check_foam_options(options: dict) -> None:
-    """SceneError for OpenFOAM options that cannot run together, before any meshing."""
-    if not options.get("no_slip", True) and options.get("turbulence") == "kOmegaSST":
-        fail("no_slip", False, "only true with turbulence='kOmegaSST' (its wall functions "
-             "need no-slip walls); free slip runs laminar or smagorinsky")
+    """SceneError for OpenFOAM options that cannot run together, before any meshing (the
+    rule is `foam_cases.turbulence.wall_conflict`, which the case settings apply too)."""
+    from foam_cases.turbulence import wall_conflict  # noqa: PLC0415
+
+    turbulence = options.get("turbulence", "laminar")
+    conflict = wall_conflict(turbulence, options.get("no_slip", True))
+    if conflict:
+        fail("no_slip", False, f"only true with turbulence={turbulence!r}: {conflict}")

@@ -74,7 +74,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, CHANSON_VMAX_DECAY, belanger_d2,
-                                 chachereau_strouhal, chanson_vmax_decay, froude, hager_roller_length, murzyn_chanson_fluctuation,
+                                 chachereau_strouhal, chanson_vmax_decay, froude,
+                                 hager_roller_length, murzyn_chanson_fluctuation,
                                  subcritical_depth_of_momentum)
 from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_flows,
                                 dominant_frequency, flow_rate_mean, fluctuation_profile,
