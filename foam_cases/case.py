@@ -15,8 +15,9 @@ own laminar damBreak tutorial, with:
   supercritical inflow, per face from the patch's face centres: alpha.water
   ``fixedValue`` 1 below z = d1 and 0 above, U ``fixedValue`` (v1, 0, 0) below d1 and
   0 above, p_rgh ``fixedFluxPressure``;
-* an inlet that holds a reservoir level instead (``{"kind": "level", "level": H}``
-  with no prescribed velocity, the spillway's reservoir: the crest decides the flow):
+* an inlet that holds a reservoir level instead (``{"kind": "level", "level": H}``,
+  the spillway's reservoir or the jump's tank: the crest or the gate decides the flow;
+  a design speed q / H it carries is not imposed):
   the same static-pressure condition as the outlet below, for the level H
   (``prghPressure``, U ``pressureInletOutletVelocity``, alpha.water ``inletOutlet``
   with water below H), so the still-water level H is held at the inlet section and
@@ -163,11 +164,13 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
                     s: CaseSettings) -> OpenBoundaries | None:
     """The inflow / outflow of the scene from ``parameters["derived"]`` (as
     `geometry.hydraulic_jump` records it): ``inlet = {"kind": "velocity", "depth": d1,
-    "velocity": v1}`` (or ``{"kind": "level", "level": H, "velocity": q / H}`` for a
-    tank inflow with a prescribed flow; ``{"kind": "level", "level": H}`` without a
-    velocity: the level H held by the inlet's static pressure) and ``outlet_level``
-    (d2; None: free outfall). None when the mesh has no INLET or OUTLET patch;
-    ValueError when it has an inlet the parameters do not describe."""
+    "velocity": v1}`` (the prescribed inflow) or ``{"kind": "level", "level": H}`` (the
+    level H held by the inlet's static pressure, the flow whatever the downstream
+    control passes: a reservoir, the jump's tank; a ``velocity`` or ``mean_speed`` it
+    carries is only the design estimate q / H, as `sph.open_boundaries.from_geometry`
+    reads it) and ``outlet_level`` (d2; None: free outfall). None when the mesh has no
+    INLET or OUTLET patch; ValueError when it has an inlet the parameters do not
+    describe."""
     patches = [p for p, k in mesh.patch_kinds.items()
                if k in (BoundaryKind.INLET, BoundaryKind.OUTLET)]
     if not patches:
@@ -176,8 +179,7 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
     depth = velocity = held = None
     if any(mesh.patch_kinds[p] == BoundaryKind.INLET for p in patches):
         inlet = derived.get("inlet")
-        if (isinstance(inlet, Mapping) and inlet.get("kind") == "level"
-                and "velocity" not in inlet and "level" in inlet):
+        if isinstance(inlet, Mapping) and inlet.get("kind") == "level" and "level" in inlet:
             held = float(inlet["level"])
             if not (math.isfinite(held) and held > 0):
                 raise ValueError(f"scene {geometry.scene!r}: inlet level {held!r} must be "

@@ -10,11 +10,12 @@ recombination, which gives hexahedra (prisms where a triangle survives):
   rectangles by the grid of all their vertex coordinates (pieces of one region keep
   its name), each rectangle a transfinite surface with round(length / cell_size)
   cells along each side; the mesh is orthogonal;
-* staircase (`MeshStyle.STAIRCASE`, chosen for a channel over a curved or sloping bed,
-  the spillway): the domain replaced by its staircase on a Cartesian grid of spacing
-  about cell_size (a cell whose centre lies below the bed is solid, the wall follows
-  the cell faces; `foam_cases.staircase`), then meshed as the structured style:
-  orthogonal; one cellZone ``fluid``, initial fields per cell centre;
+* staircase (`MeshStyle.STAIRCASE`, chosen for a curved or sloping bed, the spillway,
+  or a curved gate lip, the jump's tank layout): the domain replaced by its staircase
+  on a Cartesian grid of spacing about cell_size (a cell whose centre lies outside the
+  domain, below the bed or inside the gate, is solid, the wall follows the cell faces;
+  `foam_cases.staircase`), then meshed as the structured style: orthogonal; one
+  cellZone ``fluid``, initial fields per cell centre;
 * bed-following (`MeshStyle.BED`, only on request: interFoam v1912 blows up on its
   sheared cells, see below): 4-sided transfinite blocks whose lower edges follow the bed and whose
   upper edges are straight (`foam_cases.bed_mesh`); the mesh does not follow every
@@ -83,7 +84,7 @@ from geometry.particles import points_in_polygon
 from foam_cases.bed_mesh import FLUID_ZONE, add_bed_blocks, bed_layout
 from foam_cases.foamio import read_foam_file, write_foam_file
 from foam_cases.gate import unsupported_solids
-from foam_cases.staircase import staircase, staircase_specs
+from foam_cases.staircase import column_domain, staircase, staircase_specs
 
 FRONT = "front"
 BACK = "back"
@@ -293,11 +294,14 @@ def band_factor(bands: tuple[tuple[float, float], ...], z: float) -> float:
     return 1.0
 
 
-def _make_transfinite(cell_size: float, bands: tuple[tuple[float, float], ...] = ()) -> None:
+def _make_transfinite(cell_size: float, bands: tuple[tuple[float, float], ...] = (),
+                      grid: tuple[np.ndarray, np.ndarray] | None = None) -> None:
     """Every curve split into round(length / cell_size) (>= 1) equal cells, every
     surface transfinite (the pieces are rectangles with 4 corners). With `bands`, a
     vertical curve (the pieces are cut at the band tops, so each lies in one band) gets
-    cells of height cell_size * its band's factor instead."""
+    cells of height cell_size * its band's factor instead. With `grid` (xs, zs: a
+    staircase's grid lines), a curve gets one cell per grid interval it spans, so the
+    mesh is the staircase's grid (the keys' intervals are not all cell_size long)."""
     import gmsh
 
     geo = gmsh.model.geo
@@ -309,6 +313,12 @@ def _make_transfinite(cell_size: float, bands: tuple[tuple[float, float], ...] =
         if bands and abs(pa[0] - pb[0]) <= 1e-9 * max(1.0, abs(pa[0])):  # gmsh y = scene z
             size = cell_size * band_factor(bands, 0.5 * (pa[1] + pb[1]))
         n = max(1, int(round(math.dist(pa, pb) / size)))
+        if grid is not None:
+            vertical = abs(pa[0] - pb[0]) <= 1e-9 * max(1.0, abs(pa[0]))
+            lines, lo, hi = (grid[1], *sorted((pa[1], pb[1]))) if vertical else \
+                (grid[0], *sorted((pa[0], pb[0])))
+            half = 0.5 * float(np.diff(lines).min())  # gmsh's points are not bit-exact
+            n = max(1, int(np.sum((lines > lo + half) & (lines <= hi + half))))
         geo.mesh.setTransfiniteCurve(c, n + 1)
     for _, s in gmsh.model.getEntities(2):
         geo.mesh.setTransfiniteSurface(s)
@@ -335,8 +345,9 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
     (default `cell_size`) in y, write MSH 2.2 to `path` (atomically).
 
     style (a MeshStyle or its name; None or "auto": by shape): None picks STRUCTURED
-    when every region is rectilinear, else STAIRCASE when the domain is a channel over a
-    bed (`foam_cases.bed_mesh.bed_layout`), else UNSTRUCTURED; BED (bed-following,
+    when every region is rectilinear, else STAIRCASE when the domain lies between two
+    vertical ends, a bed and a ceiling (`foam_cases.staircase.column_domain`: a channel
+    over a curved bed, a tank behind a round-lipped gate), else UNSTRUCTURED; BED (bed-following,
     non-orthogonal: interFoam v1912 blows up on it) only when asked for; asking for
     STRUCTURED, STAIRCASE or BED on other shapes is a ValueError.
 
@@ -365,9 +376,12 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
         raise ValueError(f"scene {geometry.scene!r}: vertical bands need a structured mesh "
                          "(rectilinear regions)")
     stair = style == MeshStyle.STAIRCASE or (style is None and split is None
-                                              and bed_layout(geometry) is not None)
-    if stair:  # the default for a channel over a curved bed (see the module docstring)
-        regions, bounds = staircase_specs(staircase(geometry, float(cell_size)))
+                                              and column_domain(geometry) is not None)
+    grid = None
+    if stair:  # the default for a curved bed or gate lip (see the module docstring)
+        steps = staircase(geometry, float(cell_size))
+        grid = (steps.xs, steps.zs)
+        regions, bounds = staircase_specs(steps)
         split = rectangle_pieces(regions, _ends(bounds))
     kinds = {b.name: b.kind for b in bounds}
     owner = {r.name: r.name for r in regions}
@@ -398,7 +412,7 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
         base = sorted(surf_name)
         geo = gmsh.model.geo
         if used in (MeshStyle.STRUCTURED, MeshStyle.STAIRCASE):
-            _make_transfinite(float(cell_size), bands)
+            _make_transfinite(float(cell_size), bands, grid)
         for s in base:
             geo.mesh.setRecombine(2, s)
         gmsh.option.setNumber("Mesh.Algorithm", 8)  # Frontal-Delaunay for quads

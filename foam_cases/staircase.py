@@ -1,26 +1,32 @@
-"""Staircase (orthogonal) version of a channel over a curved bed, on a Cartesian grid.
+"""Staircase (orthogonal) version of a domain with a curved bed or ceiling, on a Cartesian grid.
 
 interFoam v1912 blows up on non-orthogonal cells under a free surface (README, OpenFOAM
-side), so a curved crest and a sloping chute cannot be meshed with bed-following quads.
-The staircase keeps every cell a rectangle: the fluid domain (a channel: vertical ends,
-a flat top, a bed that is a function of x, `foam_cases.bed_mesh.bed_layout`) is laid on
-a grid of spacing about `cell_size`, every cell whose centre lies below the bed (outside
-the domain polygon) is solid and dropped, and the wall follows the cell faces.
+side), so a curved crest, a sloping chute or a round gate lip cannot be meshed with
+body-following quads. The staircase keeps every cell a rectangle: the fluid domain (a
+`ColumnDomain`: vertical ends, a bed below -- the spillway's crest and chute -- and a
+ceiling above -- a flat top, or the jump tank's top and the round-lipped gate hanging
+into the flow) is laid on a grid of spacing about `cell_size`, every cell whose centre
+lies outside the domain polygon (below the bed, inside the gate) is solid and dropped,
+and the walls follow the cell faces. Every column must be fluid in one run of cells
+(from its bed row up to its ceiling row), and neighbouring columns must share a row.
 
 Grid lines (`grid_lines`): x from the inlet end to the outlet end, z from the lowest
-bed point to the top, each interval between two *key* coordinates split into
-round(length / cell_size) equal cells, so the keys lie on grid lines exactly: in z the
-levels where the end sections change boundary (the reservoir floor and level, the inlet's
-top), the basin floor and the bed's highest point (the spillway crest, so the staircase
-crest has the crest's elevation, not a level up to half a cell off, which would change
-the head over it by up to 5 %); in x the two ends. Spacing in each interval is within
-a few per cent of `cell_size`.
+bed point to the highest ceiling point, each interval between two *key* coordinates
+split into round(length / cell_size) equal cells, so the keys lie on grid lines
+exactly (`_grid_keys`): in z the levels where the end sections change boundary (the
+reservoir floor and level, the inlet's top, a tank's top), the basin floor, the bed's
+highest point (the spillway crest, so the staircase crest has the crest's elevation,
+not a level up to half a cell off, which would change the head over it by up to 5 %),
+the ceiling's lowest point (the gate's lip: the opening under it is exact) and its
+horizontal runs; in x the two ends and the ceiling's vertical runs (the gate's faces).
+Spacing in each interval is within a few per cent of `cell_size`.
 
 The staircase polygon runs along the bed (horizontal treads at the lower face of each
 column's lowest fluid cell, vertical risers between columns), up the outlet end, along
-the top and down the inlet end. Its edges are split at the end points of the scene's
-boundary segments that lie on them (the inlet's top), and each piece takes the name and
-kind of the scene boundary nearest its midpoint (bed treads and risers: the walls; the
+the ceiling (the upper face of each column's highest fluid cell) and down the inlet
+end. Its edges are split at the end points of the scene's boundary segments that lie on
+them (the inlet's top), and each piece takes the name and kind of the scene boundary
+nearest its midpoint (bed treads and risers: the walls; under the lip: the gate; the
 ends and the top lie on their own boundaries): `staircase_specs`.
 
 The polygon is rectilinear with its vertices on grid lines, so the structured mesher of
@@ -28,10 +34,11 @@ The polygon is rectilinear with its vertices on grid lines, so the structured me
 region is one cellZone (`foam_cases.bed_mesh.FLUID_ZONE`) and the initial alpha.water,
 U and p_rgh are set per cell centre, as on the bed mesh.
 
-What it costs: the bed is displaced by up to half a cell normal to itself (area-
-preserving on average, since a cell is solid exactly when its centre is below the bed),
-and the crest is a flat tread a few cells wide instead of the WES curve; the flow over
-it is then that of a slightly broad-crested, stepped weir (measured in the README).
+What it costs: a curved wall is displaced by up to half a cell normal to itself (area-
+preserving on average, since a cell is solid exactly when its centre is outside), the
+crest is a flat tread a few cells wide instead of the WES curve (the flow over it is
+then that of a slightly broad-crested, stepped weir, measured in the README), and the
+round lip a stepped one whose lowest tread is the opening's exact height.
 """
 from __future__ import annotations
 
@@ -43,12 +50,12 @@ import numpy as np
 from geometry.gmsh_model import BoundarySpec, RegionSpec
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import points_in_polygon
-from foam_cases.bed_mesh import FLUID_ZONE, bed_layout
+from foam_cases.bed_mesh import FLUID_ZONE
 
 
 @dataclass(frozen=True)
 class Staircase:
-    """The staircase domain: grid lines, the bed's lowest fluid row per column, the
+    """The staircase domain: grid lines, each column's lowest and highest fluid row, the
     polygon (counter-clockwise, vertices on grid lines) and its named edges."""
 
     xs: np.ndarray  # (nx + 1,) grid lines in x
@@ -56,17 +63,24 @@ class Staircase:
     first_row: np.ndarray  # (nx,) index of each column's lowest fluid cell
     polygon: np.ndarray  # (m, 2)
     edges: tuple[tuple[str, BoundaryKind, tuple[tuple[float, float], tuple[float, float]]], ...]
+    last_row: np.ndarray | None = None  # (nx,) each column's highest fluid cell; None: the top row
+
+    @property
+    def top_row(self) -> np.ndarray:
+        """(nx,) index of each column's highest fluid cell."""
+        if self.last_row is None:
+            return np.full(len(self.xs) - 1, len(self.zs) - 2)
+        return self.last_row
 
     @property
     def n_cells(self) -> int:
-        return int(np.sum(len(self.zs) - 1 - self.first_row))
+        return int(np.sum(self.top_row - self.first_row + 1))
 
     @property
     def area(self) -> float:
         """Fluid area: the sum of the fluid cells' areas."""
-        dx, dz = np.diff(self.xs), np.diff(self.zs)
-        top = np.concatenate([[0.0], np.cumsum(dz)])
-        return float(np.sum(dx * (top[-1] - top[self.first_row])))
+        dx = np.diff(self.xs)
+        return float(np.sum(dx * (self.zs[self.top_row + 1] - self.zs[self.first_row])))
 
 
 def grid_lines(lo: float, hi: float, keys, cell_size: float, tol: float) -> np.ndarray:
@@ -87,45 +101,105 @@ def _nearest_boundary(geometry: SceneGeometry, p: np.ndarray) -> tuple[str, Boun
     return b.name, b.kind
 
 
+@dataclass(frozen=True)
+class ColumnDomain:
+    """A domain between two vertical ends x_left, x_right whose polygon is a lower chain
+    (the bed, left to right) and an upper chain (the ceiling: a flat top, or a tank's top
+    and a gate hanging into the flow, right to left) joined by the ends."""
+
+    x_left: float
+    x_right: float
+    lower: np.ndarray  # (k, 2) from the lowest point of the left end to the right end
+    upper: np.ndarray  # (m, 2) from the highest point of the right end to the left end
+
+
+def column_domain(geometry: SceneGeometry) -> ColumnDomain | None:
+    """The scene's domain as a `ColumnDomain`, or None when its polygon does not run
+    bed - right end - ceiling - left end (each end a vertical segment)."""
+    poly = np.asarray(geometry.domain_polygon, float)
+    scale = max(float(np.ptp(poly[:, 0])), float(np.ptp(poly[:, 1])), 1e-12)
+    tol = 1e-9 * scale
+    if np.sum((poly[:, 0] - np.roll(poly[:, 0], -1)) * (poly[:, 1] + np.roll(poly[:, 1], -1))) < 0:
+        poly = poly[::-1]  # counter-clockwise
+    x_l, x_r = float(poly[:, 0].min()), float(poly[:, 0].max())
+    on_left = np.flatnonzero(np.abs(poly[:, 0] - x_l) <= tol)
+    poly = np.roll(poly, -int(on_left[np.argmin(poly[on_left, 1])]), axis=0)
+    left = np.abs(poly[:, 0] - x_l) <= tol
+    right = np.flatnonzero(np.abs(poly[:, 0] - x_r) <= tol)
+    r0, r1 = int(right.min()), int(right.max())
+    back = np.flatnonzero(left[r1 + 1:])
+    if r1 - r0 + 1 != len(right) or left[1:r0 + 1].any() or not len(back):
+        return None  # an end is not one vertical segment, or the domain folds back to it
+    j = r1 + 1 + int(back[0])  # where the ceiling reaches the left end
+    if not left[j:].all():
+        return None
+    return ColumnDomain(x_l, x_r, poly[:r0 + 1], poly[r1:j + 1])
+
+
+def _grid_keys(geometry: SceneGeometry, dom: ColumnDomain, tol: float) -> tuple[set, set]:
+    """The coordinates the staircase's grid lines must pass through (module docstring):
+    z -- the levels where an end section changes boundary (and the floor and top at
+    each end), the bed's highest point, the ceiling's lowest point and its horizontal
+    runs; x -- the ceiling's vertical runs (a gate's faces)."""
+    ends = {float(pz) for b in geometry.boundaries for px, pz in np.asarray(b.points, float)
+            if abs(px - dom.x_left) <= tol or abs(px - dom.x_right) <= tol}
+    up = dom.upper
+    d = np.diff(up, axis=0)
+    flat = np.abs(d[:, 1]) <= tol
+    upright = np.abs(d[:, 0]) <= tol
+    zkeys = ends | {float(dom.lower[0, 1]), float(dom.lower[-1, 1]),
+                    float(dom.lower[:, 1].max()), float(up[:, 1].min())}
+    zkeys |= {float(z) for z in up[:-1][flat, 1]}
+    xkeys = {float(x) for x in up[:-1][upright, 0]}
+    return zkeys, xkeys
+
+
 def staircase(geometry: SceneGeometry, cell_size: float) -> Staircase:
-    """The staircase of the scene's channel domain on a grid of spacing ~`cell_size`
-    (module docstring). ValueError for a bad cell_size or a domain that is not a channel
-    over a bed (vertical ends, flat top, the bed a function of x)."""
+    """The staircase of the scene's domain on a grid of spacing ~`cell_size` (module
+    docstring). ValueError for a bad cell_size or a domain whose columns are not fluid
+    in one contiguous run each (a channel over a bed, or one with a gate hanging into it)."""
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
         raise ValueError(f"cell_size must be a finite number > 0, got {cell_size!r}")
-    lay = bed_layout(geometry)
-    if lay is None:
-        raise ValueError(f"scene {geometry.scene!r}: mesh=staircase needs a channel over a bed "
-                         "(vertical ends, a flat top, a bed that is a function of x)")
-    bed = lay.bed
-    z_lo = float(bed[:, 1].min())
-    scale = max(lay.x_right - lay.x_left, lay.top - z_lo)
+    dom = column_domain(geometry)
+    if dom is None:
+        raise ValueError(f"scene {geometry.scene!r}: mesh=staircase needs a domain between two "
+                         "vertical ends, a bed below and a ceiling above (a channel over a "
+                         "bed, a tank with a gate)")
+    z_lo, z_hi = float(dom.lower[:, 1].min()), float(dom.upper[:, 1].max())
+    scale = max(dom.x_right - dom.x_left, z_hi - z_lo)
     tol = 1e-9 * scale
-    if cell_size > 0.5 * (lay.top - float(bed[:, 1].max())):
-        raise ValueError(f"cell_size = {cell_size!r} m: must be at most half the depth above "
-                         f"the bed's highest point, {lay.top - float(bed[:, 1].max()):.6g} m")
-    # levels where an end section changes boundary, the floor at both ends, the bed's top
-    side_z = {float(pz) for b in geometry.boundaries for px, pz in np.asarray(b.points, float)
-              if abs(px - lay.x_left) <= tol or abs(px - lay.x_right) <= tol}
-    zs = grid_lines(z_lo, lay.top, side_z | {float(bed[0, 1]), float(bed[-1, 1]),
-                                             float(bed[:, 1].max())}, cell_size, tol)
-    xs = grid_lines(lay.x_left, lay.x_right, (), cell_size, tol)
+    gap = float(dom.upper[:, 1].min()) - float(dom.lower[:, 1].max())
+    if cell_size > 0.5 * gap:
+        raise ValueError(f"cell_size = {cell_size!r} m: must be at most half the depth between "
+                         f"the bed's highest and the ceiling's lowest point, {gap:.6g} m")
+    zkeys, xkeys = _grid_keys(geometry, dom, tol)
+    zs = grid_lines(z_lo, z_hi, zkeys, cell_size, tol)
+    xs = grid_lines(dom.x_left, dom.x_right, xkeys, cell_size, tol)
     xc, zc = 0.5 * (xs[:-1] + xs[1:]), 0.5 * (zs[:-1] + zs[1:])
     X, Z = np.meshgrid(xc, zc, indexing="ij")
     poly = np.asarray(geometry.domain_polygon, float)
     fluid = points_in_polygon(poly, X.ravel(), Z.ravel()).reshape(X.shape)
     first = np.argmax(fluid, axis=1)
+    last = len(zc) - 1 - np.argmax(fluid[:, ::-1], axis=1)
     for i in range(len(xc)):
-        if not fluid[i, first[i]:].all():
+        if not fluid[i, first[i]:last[i] + 1].all() or not fluid[i].any():
             raise ValueError(f"scene {geometry.scene!r}: the staircase column at x = "
-                             f"{xc[i]:.6g} m is not fluid from its bed up to the top")
+                             f"{xc[i]:.6g} m is not fluid in one run from its bed up")
+        if i and max(first[i - 1], first[i]) > min(last[i - 1], last[i]):
+            raise ValueError(f"scene {geometry.scene!r}: the staircase columns at x = "
+                             f"{xc[i - 1]:.6g} and {xc[i]:.6g} m share no fluid row (a gap "
+                             "closed at this cell size)")
     verts = [(xs[0], zs[first[0]])]
-    for i in range(len(xc)):
+    for i in range(len(xc)):  # the bed, left to right
         z = zs[first[i]]
         if verts[-1][1] != z:
             verts.append((xs[i], z))
         verts.append((xs[i + 1], z))
-    verts += [(xs[-1], zs[-1]), (xs[0], zs[-1])]
+    for i in reversed(range(len(xc))):  # the ceiling, right to left
+        z = zs[last[i] + 1]
+        if verts[-1] != (xs[i + 1], z):
+            verts.append((xs[i + 1], z))
+        verts.append((xs[i], z))
     pts = np.array(verts, float)
     # drop repeated and collinear vertices
     keep = []
@@ -150,7 +224,9 @@ def staircase(geometry: SceneGeometry, cell_size: float) -> Staircase:
         for p, q in zip(knots[:-1], knots[1:]):
             name, kind = _nearest_boundary(geometry, 0.5 * (p + q))
             edges.append((name, kind, (tuple(map(float, p)), tuple(map(float, q)))))
-    return Staircase(xs=xs, zs=zs, first_row=first, polygon=pts, edges=tuple(edges))
+    full = bool(np.all(last == len(zc) - 1))
+    return Staircase(xs=xs, zs=zs, first_row=first, polygon=pts, edges=tuple(edges),
+                     last_row=None if full else last)
 
 
 def staircase_specs(st: Staircase) -> tuple[list[RegionSpec], list[BoundarySpec]]:
@@ -165,4 +241,5 @@ def staircase_specs(st: Staircase) -> tuple[list[RegionSpec], list[BoundarySpec]
     return [region], [BoundarySpec(n, kinds[n], tuple(s)) for n, s in segs.items()]
 
 
-__all__ = ["Staircase", "grid_lines", "staircase", "staircase_specs"]
+__all__ = ["ColumnDomain", "Staircase", "column_domain", "grid_lines", "staircase",
+           "staircase_specs"]

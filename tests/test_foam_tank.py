@@ -1,0 +1,134 @@
+"""interFoam's side of the jump's tank layout: the round-lipped gate on an orthogonal mesh.
+
+The flume's gate has a semicircular lip 0.3 m across (`benchmarks.scenes.hydraulic_jump`,
+``gate_lip = "round"``). Meshed with gmsh's unstructured quads (the mesher's choice for
+a curved wall until 2026-12-22) the lip's downstream end left cells of 1/50 a regular
+cell's volume and 81-degree non-orthogonal faces, and interFoam v1912 blew up in its second
+step (max Co 114, 10^6 m/s beside the lip: the solver fails on non-orthogonal cells
+under a free surface, README). The staircase mesher (`foam_cases.staircase`) now takes
+a ceiling as well as a bed: cells whose centre lies inside the gate are solid, the lip
+is a stepped one whose lowest tread is the opening's exact height, and the gate's
+faces lie on grid lines.
+
+The tank's inlet holds the tank level (prghPressure: `foam_cases.boundaries`), as SPH's
+level inlet does (`sph.open_boundaries`); until 2026-12-22 interFoam read the tank's
+``{"kind": "level", "level": H, "velocity": q / H}`` as a prescribed inflow q, so the two
+solvers ran different problems (a fixed flow filling the tank against a fixed level).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from benchmarks.scenes import get_scene, resolve
+from benchmarks.scenes.foam_options import FOAM_PARAMS
+from foam_cases.case import CaseSettings, open_boundaries
+from foam_cases.mesh import MeshStyle, write_extruded_msh
+from foam_cases.run import build_mesh
+from foam_cases.staircase import staircase
+from geometry.gmsh_model import polygon_area
+
+from ci_runs import ci_run
+
+
+def tank_geometry(**sets):
+    """The case-5 tank layout as the scene builds it (round lip unless told)."""
+    scene = get_scene("hydraulic-jump")
+    spec = resolve(scene, solver="openfoam", solver_params=FOAM_PARAMS, preset="case-5",
+                   sets={"layout": "tank", **sets}, resolution="ci", dp=None, end_time=None)
+    return scene.build_geometry(spec.params, None), spec.params
+
+
+@pytest.fixture(scope="module")
+def tank():
+    return tank_geometry()
+
+
+@pytest.mark.parametrize("cell", [0.009, 0.0072, 0.006])
+def test_staircase_keeps_the_gate_opening_and_the_water(tank, cell):
+    """At each spacing: every column fluid in one run, the lowest tread under the lip at
+    exactly the opening a (the flow through it goes as a), the gate's two faces on grid
+    lines, the cells' area within half a percent of the domain's (a cell is solid when
+    its centre is outside the domain: area-preserving on average; measured 0.004-0.01 %),
+    and the treads and risers under the lip named after the gate."""
+    geo, p = tank
+    st = staircase(geo, cell)
+    a, t = p["gate_opening"], geo.parameters["gate_thickness"]
+    under = (st.xs[:-1] >= -t - 1e-12) & (st.xs[1:] <= 1e-12)
+    assert under.any()
+    ceiling = st.zs[st.top_row[under] + 1]
+    assert ceiling.min() == pytest.approx(a, abs=1e-12)
+    assert np.all(ceiling >= a - 1e-12)
+    assert np.min(np.abs(st.xs - 0.0)) < 1e-12 and np.min(np.abs(st.xs + t)) < 1e-12
+    area = polygon_area(np.asarray(geo.domain_polygon, float))
+    assert abs(st.area / area - 1.0) < 0.005, (st.area, area)
+    assert np.all(st.top_row >= st.first_row)
+    gate_edges = [seg for name, _, seg in st.edges if name == "gate"]
+    mids = np.array([[(p0[0] + p1[0]) / 2, (p0[1] + p1[1]) / 2] for p0, p1 in gate_edges])
+    assert len(gate_edges) > 10 and np.all((mids[:, 0] >= -t - 1e-9) & (mids[:, 0] <= 1e-9))
+    assert mids[:, 1].min() == pytest.approx(a, abs=1e-9)
+
+
+def test_round_lip_meshes_orthogonal_and_flat_lip_structured(tank, tmp_path):
+    """The round lip's tank meshes as a staircase by default (hexahedra only, none of
+    the unstructured mesh's slivers); the flat lip's rectilinear tank stays structured."""
+    geo, _ = tank
+    ext = write_extruded_msh(geo, tmp_path / "round.msh", cell_size=0.009)
+    assert ext.style == MeshStyle.STAIRCASE and ext.n_prism == 0
+    assert ext.n_hex == staircase(geo, 0.009).n_cells
+    flat, _ = tank_geometry(gate_lip="flat")
+    ext = write_extruded_msh(flat, tmp_path / "flat.msh", cell_size=0.009)
+    assert ext.style == MeshStyle.STRUCTURED
+
+
+@pytest.mark.openfoam
+def test_tank_inlet_holds_the_level_as_sph_does(tank, openfoam, tmp_path):
+    """The tank's inlet is a held level H (the lossless head of case 5, 0.377 m), not a
+    prescribed flow: the OpenFOAM boundary data carries the level and no inflow speed."""
+    geo, _ = tank
+    s = CaseSettings(end_time=1.0, output_interval=0.1)
+    mesh = build_mesh(geo, tmp_path / "case", cell_size=0.009)
+    ob = open_boundaries(geo, mesh, s)
+    H = geo.parameters["derived"]["inlet"]["level"]
+    assert ob.inlet_level == pytest.approx(H) and ob.inlet_velocity is None
+    assert 0.37 < H < 0.39
+
+
+@pytest.fixture(scope="module")
+def ci_tank(openfoam):
+    """The ci matrix's interFoam tank-layout run (`tests.ci_runs`; 5 s, last 2.5 s)."""
+    return ci_run("hydraulic-jump-case-5-openfoam-ci-tank")[1]
+
+
+# How far the two solvers' gate flows may differ: the 2.5 s window means of Q_up carry
+# batch-means standard errors (`benchmarks.uncertainty`, 5 batches) of 2.4 % of q for
+# interFoam, whose tank seiches (+-4-5 cm at mid-tank, period 1.9 s: the held-pressure
+# inlet reflects, SPH's Flather inlet absorbs), and 1.6 % for SPH (measured 2026-12-22);
+# interFoam's run is the same bit for bit on every CPU we used, SPH's is chaotic, so
+# 5 % is three of SPH's standard errors. Measured: SPH -7.3 %, interFoam -7.7 % of q.
+GATE_FLOW_AGREEMENT = 0.05
+
+
+def test_openfoam_tank_runs_and_passes_the_flow_the_head_drives(ci_tank):
+    """Stable to the end on the staircase mesh, and the gate passes q within the ci
+    tolerance the SPH tank run is held to (8 %, tests/test_validation_jump.py) under the
+    lossless head."""
+    assert ci_tank["stable"], ci_tank["cause"]
+    m = ci_tank["metrics"]["Q_up"]
+    print(f"interFoam tank layout: Q_up {m['error']:+.1%}")
+    assert abs(m["error"]) <= 0.08, m
+
+
+def test_adami_walls_pass_what_interfoam_passes_under_the_same_gate(ci_tank):
+    """Issue 4's question, asked of the other solver: at the real opening, with the same
+    held tank level, Adami's walls let as much water under the gate as interFoam's no-slip
+    finite-volume walls do (within GATE_FLOW_AGREEMENT), where the thesis's DBC walls pass
+    about 40 % less (tests/test_validation_jump.py). So the remaining few per cent short of
+    the lossless q are the gate's (its contraction and losses at 4 cells across the
+    opening), not the SPH wall condition's."""
+    sph = ci_run("hydraulic-jump-case-5-sph-ci-tank-adami")[1]
+    assert sph["stable"], sph["cause"]
+    q_sph, q_foam = sph["metrics"]["Q_up"]["value"], ci_tank["metrics"]["Q_up"]["value"]
+    print(f"tank layout Q_up: SPH Adami {q_sph:.5f}, interFoam {q_foam:.5f} m2/s "
+          f"({q_sph / q_foam - 1.0:+.1%})")
+    assert abs(q_sph / q_foam - 1.0) <= GATE_FLOW_AGREEMENT, (q_sph, q_foam)
