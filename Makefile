@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -92,6 +92,18 @@ bench: setup
 bench-jump-cases: setup
 	$(call run_matrix,jump-cases,,,2)
 
+# The same ten cases in interFoam on the same geometry (benchmarks/matrices/
+# jump-cases-openfoam.toml: the staircase lip, the same held tank level), two at once.
+# Results in results/jump-cases-openfoam.
+bench-jump-cases-openfoam: setup
+	$(call run_matrix,jump-cases-openfoam,,,2)
+
+# The gate's flow against resolution (benchmarks/matrices/jump-tank-resolution.toml: case
+# 5 in the tank layout, SPH with Adami walls and interFoam, 4 / 5 / 6 across the
+# opening), two at once. Results in results/jump-tank-resolution.
+bench-jump-tank-resolution: setup
+	$(call run_matrix,jump-tank-resolution,,,2)
+
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup
 	$(PY) -m benchmarks.perf --out $(RESULTS)/perf
@@ -106,7 +118,7 @@ stability: setup
 # The report of each matrix folder that exists (results/ci, results/ci-alone,
 # results/full, results/jump-cases, results/stability), from whatever summaries are
 # there; REPORT_DIRS=path picks others.
-REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/ci-alone $(RESULTS)/full $(RESULTS)/jump-cases $(RESULTS)/stability)
+REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/ci-alone $(RESULTS)/full $(RESULTS)/jump-cases $(RESULTS)/jump-cases-openfoam $(RESULTS)/jump-tank-resolution $(RESULTS)/stability)
 report: setup
 	@[ -n "$(strip $(REPORT_DIRS))" ] || { echo "report: no results in $(RESULTS)/ci or $(RESULTS)/full (run make ci)" >&2; exit 1; }
 	@for d in $(REPORT_DIRS); do $(PY) -m reports $$d || exit $$?; done

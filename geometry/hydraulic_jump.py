@@ -170,6 +170,17 @@ def gate_head(q: float, opening: float, cc: float, cv: float = 1.0) -> float:
     return h
 
 
+def gate_flow(head: float, opening: float, cc: float, cv: float = 1.0) -> float:
+    """Flow per unit width a tank of depth H drives through the opening [m^2/s]: the same
+    Bernoulli balance as `gate_head` (approach velocity q / H, vena contracta y = Cc a),
+    ``H + (q / H)^2 / (2 g) = y + q^2 / (2 g Cv^2 y^2)``, solved for q:
+    ``q = Cv y H sqrt(2 g (H - y) / (H^2 - Cv^2 y^2))`` (0 when H <= y)."""
+    y = cc * opening
+    if head <= y:
+        return 0.0
+    return cv * y * head * math.sqrt(2.0 * G * (head - y) / (head * head - cv * cv * y * y))
+
+
 def _gate_lip(lip: str, a: float, t: float) -> list[tuple[float, float]]:
     """The lip from the downstream face (x = 0) to the upstream one (x = -t), fluid below:
     flat: (0, a), (-t, a); round: a half circle of diameter t, lowest at (-t/2, a)."""
@@ -382,7 +393,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         x_d1=0.8 * x_toe, x_d2=x_d2, x_q_up=0.1 * x_toe, x_q_down=x_sill - d2)
     if tank:
         params["derived"].update(
-            tank_depth=H, tank_length=Lt, tank_height=Ht, gate_x=(-t, 0.0),
+            tank_depth=H, tank_length=Lt, tank_height=Ht, gate_x=(-t, 0.0), gate_opening=a,
             gate_contraction=cc, gate_q_estimate=gate_discharge(a, H, cc),
             gate_opening_for_q=gate_opening_for(qq, H, cc))
 

@@ -105,7 +105,9 @@ def ci_tank(openfoam):
 # interFoam, whose tank seiches (+-4-5 cm at mid-tank, period 1.9 s: the held-pressure
 # inlet reflects, SPH's Flather inlet absorbs), and 1.6 % for SPH (measured 2026-12-22);
 # interFoam's run is the same bit for bit on every CPU we used, SPH's is chaotic, so
-# 5 % is three of SPH's standard errors. Measured: SPH -7.3 %, interFoam -7.7 % of q.
+# 5 % is three of SPH's standard errors. Measured: SPH -7.3 % and -6.1 % of q (two
+# realisations, 2026-12-22), interFoam -7.2 %; the gates' discharge coefficients at
+# their own measured heads (`gate_cd`): SPH 0.937, interFoam 0.925.
 GATE_FLOW_AGREEMENT = 0.05
 
 
@@ -132,3 +134,9 @@ def test_adami_walls_pass_what_interfoam_passes_under_the_same_gate(ci_tank):
     print(f"tank layout Q_up: SPH Adami {q_sph:.5f}, interFoam {q_foam:.5f} m2/s "
           f"({q_sph / q_foam - 1.0:+.1%})")
     assert abs(q_sph / q_foam - 1.0) <= GATE_FLOW_AGREEMENT, (q_sph, q_foam)
+    # the same at each solver's own mean tank level (interFoam's seiches about it)
+    cd_sph, cd_foam = sph["metrics"]["gate_cd"]["value"], ci_tank["metrics"]["gate_cd"]["value"]
+    print(f"gate_cd: SPH {cd_sph:.3f}, interFoam {cd_foam:.3f}; tank level "
+          f"{sph['metrics']['tank_level']['error']:+.1%} / {ci_tank['metrics']['tank_level']['error']:+.1%}")
+    assert abs(ci_tank["metrics"]["tank_level"]["error"]) <= 0.02, ci_tank["metrics"]["tank_level"]
+    assert abs(cd_sph / cd_foam - 1.0) <= GATE_FLOW_AGREEMENT, (cd_sph, cd_foam)

@@ -169,6 +169,20 @@ def test_jump_defaults_case5_tank(jump_tank):
     json.dumps(g.parameters)
 
 
+@pytest.mark.parametrize("cc, cv", [(1.0, 1.0), (0.61, 1.0), (1.0, 0.95)])
+def test_gate_flow_inverts_gate_head(cc, cv):
+    """gate_flow(H) is the q that gate_head(q) gave H for (the same Bernoulli balance both
+    ways), and q grows with the head as the free-flow root must."""
+    a = 0.036
+    for q in (0.05, 0.0936, 0.15):  # yc > Cc a: a supercritical jet (else gate_head finds H = y)
+        H = hj.gate_head(q, a, cc, cv)
+        assert hj.gate_flow(H, a, cc, cv) == pytest.approx(q, rel=1e-9)
+        assert hj.gate_flow(1.02 * H, a, cc, cv) > q
+    y = cc * a  # the Cv = 1 closed form y H sqrt(2 g / (H + y))
+    assert hj.gate_flow(0.377, a, cc) == pytest.approx(y * 0.377 * math.sqrt(2 * G / (0.377 + y)), rel=1e-12)
+    assert hj.gate_flow(0.5 * y, a, cc, cv) == 0.0
+
+
 def test_jump_tank_boundaries_and_probes(jump_tank):
     g = jump_tank
     d = g.parameters["derived"]

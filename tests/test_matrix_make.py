@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from benchmarks.matrix import load, write_table
+from benchmarks.matrix import load, spec_of, write_table
 from benchmarks.matrix_make import (generate, source_stamp, stamp_diff, status, with_foam_procs,
                                     write_if_changed)
 from benchmarks.scenes import SCENES, SceneError
@@ -33,7 +33,8 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
                    "dam-break-janosi-sph-ci", "hydrostatic-tank-openfoam-ci",
                    "dam-break-martin-moyce-openfoam-ci", "dam-break-lobovsky-openfoam-ci",
                    "dam-break-janosi-openfoam-ci", "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
-                   "hydraulic-jump-case-5-sph-ci-tank-adami", "hydraulic-jump-case-5-sph-ci-tank-dbc",
+                   "hydraulic-jump-case-5-sph-ci-tank-adami", "hydraulic-jump-case-5-openfoam-ci-tank",
+                   "hydraulic-jump-case-5-sph-ci-tank-dbc",
                    "spillway-chute-vattenfall-sph-ci", "spillway-chute-vattenfall-openfoam-ci"]
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
     assert ("dam-break", "janosi", "openfoam") not in planned  # runs now (foam_cases/gate.py)
@@ -72,6 +73,27 @@ def test_full_matrix_covers_every_preset_resolution_and_solver():
         for case in range(1, 11):  # all ten Chachereau & Chanson cases
             assert ("hydraulic-jump", f"case-{case}", solver, "coarse") in got
     assert len({r.id for r in m.runs}) == len(m.runs)
+
+
+def test_tank_matrices_pair_the_solvers_on_the_same_work():
+    """The tank layout's companion matrices hold what their Make targets promise: the ten
+    cases in interFoam as in SPH (same presets, same end time and window), and case 5 at
+    4 / 5 / 6 across the opening in both solvers, each resolving to a valid spec."""
+    sph, foam = load("jump-cases"), load("jump-cases-openfoam")
+
+    def cases(m, solver):
+        return {(r.preset, r.resolution, r.end_time, r.sets.get("end_time"), r.sets.get("window"))
+                for r in m.runs if r.solver == solver and r.sets.get("layout") == "tank"}
+    assert len(cases(foam, "openfoam")) == 10
+    assert {c[0] for c in cases(foam, "openfoam")} == {c[0] for c in cases(sph, "sph")}
+    res = load("jump-tank-resolution")
+    dps = {}
+    for r in res.runs:
+        spec = spec_of(r)
+        dps.setdefault(r.solver, set()).add(round(spec.dp, 6))
+        assert r.sets["layout"] == "tank" and r.case_variant == "tank"
+    assert dps["sph"] == dps["openfoam"] == {0.009, 0.0072, 0.006}
+    assert len({r.id for r in res.runs}) == len(res.runs)
 
 
 def test_bad_matrix_entries_name_the_field(tmp_path):

@@ -160,10 +160,13 @@ def tank_flows():
     return {wall: ci_run(f"hydraulic-jump-case-5-sph-ci-tank-{wall}")[1] for wall in ("adami", "dbc")}
 
 
-# The tank layout at ci: 4 particles across the 0.036 m opening, 3 s, the flow over the
-# last 1.5 s. Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC -42 %; the ci
-# matrix's 3 s runs: -6.0 % and -44.1 %. The ci tolerance on the Adami flow is 8 %: the gap is 4
-# particles across, and the level inlet holds the tank within +-1 cm (0.377 m).
+# The tank layout at ci: 4 particles across the 0.036 m opening; Adami 5 s, the flow over
+# the last 2.5 s, DBC 3 s, the last 1.5 s. Measured 2026-12-15 (5 s runs, last 2 s): Adami
+# -5.3 %, DBC -42 %; 2026-12-22: Adami -7.3 % (5 s, last 2.5 s), DBC -43.8 % (3 s). The ci
+# tolerance on the Adami flow is 8 %: the gap is 4 particles across, the level inlet holds
+# the tank within +-1 cm (0.377 m), and interFoam on the same geometry passes -7.2 % of q
+# (tests/test_foam_tank.py: the lossless head drives a few per cent more than a real
+# gate passes at this resolution, whatever the solver).
 TANK_CI_TOLERANCE = 0.08
 
 
@@ -178,3 +181,29 @@ def test_tank_layout_walls_that_do_not_throttle_the_gate(tank_flows):
     print(f"tank layout Q_up: Adami {adami['error']:+.1%}, DBC {dbc['error']:+.1%}")
     assert abs(adami["error"]) <= TANK_CI_TOLERANCE, adami
     assert dbc["error"] < -0.25, dbc
+
+
+# The level inlet holds the tank's mean depth: measured at ci on 2026-12-22, Adami +0.4 %,
+# interFoam +0.6 % (its tank seiches +-4 cm about the held level), DBC +4.1 % (the water
+# the throttled gate holds back piles up faster than the Flather inlet lets it out).
+# 2 % of the 0.377 m head is 7.5 mm, twice the Adami level's standard deviation in the
+# window (3.7 mm) and worth 1 % of the flow.
+TANK_LEVEL_TOLERANCE = 0.02
+
+
+@pytest.mark.slow
+def test_tank_level_is_held_and_dbc_throttles_at_its_own_head(tank_flows):
+    """The tank layout's Q_up deficit split by `gate_metrics`: the level inlet holds the
+    tank within TANK_LEVEL_TOLERANCE with Adami walls, so the deficit is the gate's
+    (gate_cd, the flow over the lossless flow at the measured head, below 1 by about as
+    much as Q_up is below q); with DBC walls the tank stands higher than the held head,
+    yet the gate passes under 75 % of what that head drives: the walls throttle it."""
+    adami, dbc = (tank_flows[w]["metrics"] for w in ("adami", "dbc"))
+    print(f"tank level: Adami {adami['tank_level']['error']:+.1%}, DBC {dbc['tank_level']['error']:+.1%}; "
+          f"gate_cd: Adami {adami['gate_cd']['value']:.3f}, DBC {dbc['gate_cd']['value']:.3f}")
+    assert abs(adami["tank_level"]["error"]) <= TANK_LEVEL_TOLERANCE, adami["tank_level"]
+    assert abs(adami["gate_cd"]["value"] - (1.0 + adami["Q_up"]["error"])) <= 0.02
+    assert 1.0 - TANK_CI_TOLERANCE - 0.02 <= adami["gate_cd"]["value"] <= 1.0 + 0.02, adami["gate_cd"]
+    levels = (dbc["tank_level"]["value"], adami["tank_level"]["value"])
+    assert levels[0] >= levels[1], levels
+    assert dbc["gate_cd"]["value"] < 0.75, dbc["gate_cd"]

@@ -59,6 +59,8 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   the run's own Fr1, reported; ``st_fs``: the Strouhal number F d1 / v1 of the depth at
   that station (v1 = q / d1), against Chachereau & Chanson (2011), reported (NaN when
   the window is shorter than 8 samples or no station qualifies; see `fluctuations`);
+* tank layout: ``tank_level``, the mean depth mid-tank against the held head, and
+  ``gate_cd``, Q_up over the lossless flow at that measured head (`gate_metrics`), reported;
 * ``vmax_decay``: the decay constant k of the wall jet's maximum velocity,
   Vmax / v1 = exp(-k (x - x1) / d1), fitted to the velocity stations within 20 d1 past
   the run's mean toe x1 (v1 = Q_up / d1, d1 at the toe), against Chanson's (2010) 0.028,
@@ -84,7 +86,7 @@ from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_fl
                                 velocity_decay_rate)
 from benchmarks.scenes.base import G, Scene, Series
 from benchmarks.scenes.params import Param, fail
-from geometry.hydraulic_jump import build_hydraulic_jump
+from geometry.hydraulic_jump import build_hydraulic_jump, gate_flow
 from geometry.probes import VelocityProfile
 
 FLOW_TOLERANCE = 0.03
@@ -298,6 +300,8 @@ class HydraulicJump(Scene):
         geometry = self.build_geometry(p, None)
         derived = geometry.parameters["derived"]
         out.update(velocity_decay(series, geometry.probes, stats.mean, d1m, out["Q_up"].value / d1m, t0))
+        if "tank_level" in series.columns and "tank_depth" in derived:
+            out.update(gate_metrics(t, series.columns["tank_level"], out["Q_up"].value, derived, t0))
         storage = storage_rate(t, x, profile, derived["x_q_up"], derived["x_q_down"], t0)
         out["storage_rate"] = Metric("storage_rate", storage / q, None, None, "-")
         flows, basis = balance_flows(t, series.columns, ("Q_up", "Q_down"), t0)
@@ -395,6 +399,21 @@ class JumpFluctuations(NamedTuple):
     def frequency_ref(self) -> float:
         """Chachereau & Chanson's F = St_fs v1 / d1 [Hz]."""
         return float(self.st_fs_ref * self.v1 / self.d1) if self.d1 > 0 else float("nan")
+
+
+def gate_metrics(t, tank_level, q_up: float, derived: dict, t0: float) -> dict[str, Metric]:
+    """The tank layout's gate, over the window: ``tank_level``, the time-mean depth at the
+    mid-tank gauge against the held tank_depth; ``gate_cd``, the gate's discharge
+    coefficient at that measured head, Q_up / q_0(H) with q_0 the lossless flow
+    `geometry.hydraulic_jump.gate_flow` (Bernoulli from the tank to the vena contracta
+    Cc a, Cv = 1), against 1, reported. A deficit of Q_up against q splits into what the
+    level missed (tank_level) and what the gate lost at its real head (gate_cd < 1: its
+    energy loss and contraction, as the walls and the resolution make them)."""
+    h = flow_rate_mean(t, tank_level, t0)
+    q0 = gate_flow(h, derived["gate_opening"], derived["gate_contraction"])
+    cd = q_up / q0 if q0 > 0 else float("nan")
+    return {"tank_level": Metric.against("tank_level", h, derived["tank_depth"], "m", None, relative=True),
+            "gate_cd": Metric("gate_cd", cd, 1.0, cd - 1.0, "-")}
 
 
 def velocity_stations(series: Series, probes, toe: float, v1: float,
