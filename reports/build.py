@@ -225,16 +225,20 @@ def solver_comparison(case: Case) -> list:
         if a is None or b is None:
             continue
         scene = SCENES.get(case.scene)
-        H = scene.reference_depth(pair["sph"].params) if scene else 1.0
+        params = pair["sph"].params
+        H = scene.reference_depth(params) if scene else 1.0
+        # a flow section's scale: the scene's q = its fastest velocity times the length it
+        # divides (the jump: q / a times a; the spillway: q / d1 times d1)
+        q = scene.reference_velocity(params) * scene.reference_length(params) if scene else 1.0
+        scales = {"PressureSensor": (1000.0 * 9.81 * H, "p / (rho g H)"), "FlowSection": (q, "Q/q")}
         kinds = {p.name: type(p).__name__ for p in probes_from_meta(a[0])}
         for name in [k for k in a[2] if ":" not in k and k in b[2]]:
             try:
                 d = rms_error(a[1], a[2][name], b[1], b[2][name])
             except ValueError:
                 continue
-            pressure = kinds.get(name) == "PressureSensor"
-            scale = 1000.0 * 9.81 * H if pressure else H
-            rows.append((res, name, fmt(d / scale), "p / (rho g H)" if pressure else "h/H"))
+            scale, unit = scales.get(kinds.get(name), (H, "h/H"))
+            rows.append((res, name, fmt(d / scale), unit))
         fa, fb = plots.front_of(pair["sph"], *a), plots.front_of(pair["openfoam"], *b)
         if fa is not None and fb is not None:
             ok_a, ok_b = np.isfinite(fa), np.isfinite(fb)
@@ -248,7 +252,8 @@ def solver_comparison(case: Case) -> list:
     return [Heading(4, "SPH against OpenFOAM at the same resolution"),
             Table(("resolution", "series", "RMS difference", "unit"), tuple(rows),
                   caption="RMS of SPH - OpenFOAM over OpenFOAM's output times (benchmarks.metrics.rms_error), "
-                          "over the scene's depth scale H; no tolerance is stated for it.")]
+                          "over the scene's depth scale H (pressures over rho g H, flow sections "
+                          "over the scene's q); no tolerance is stated for it.")]
 
 
 _MONITORS = ("max_density_deviation", "max_escaped", "max_through_wall", "min_dt", "max_courant")

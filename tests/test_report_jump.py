@@ -104,3 +104,14 @@ def test_no_jump_figures_without_jump_runs(dam_break_report):
     for fig in JUMP_FIGURES:
         assert f"-{fig}.png" not in html and f"-{fig}.png" not in md, fig
     assert not list((root / "report_files").glob("hydraulic-jump*"))
+
+
+def test_solver_comparison_scales_flows_by_q(jump_report):
+    """SPH against OpenFOAM: a flow section's RMS difference is over the scene's q (not
+    the depth scale). The OpenFOAM run is the SPH one times 1 + 0.01 sin(3 t + 0.5), so
+    the RMS difference of Q_up is about 0.01 / sqrt(2) of the flow, q."""
+    root, html, md = jump_report
+    rows = re.findall(r"^\| ci \| (Q_up|d2) \| ([0-9.e+-]+) \| ([^|]+) \|$", md, flags=re.M)
+    got = {name: (float(v), unit.strip()) for name, v, unit in rows}
+    assert got["Q_up"][1] == "Q/q" and got["d2"][1] == "h/H", got
+    assert 0.005 <= got["Q_up"][0] <= 0.009, got
