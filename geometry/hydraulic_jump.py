@@ -311,10 +311,22 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     if tank:
         _check(a < Hc, "gate_opening", a, f"< channel_height = {Hc:.6g} m")
         cc = GATE_LIPS[gate_lip]
-        H = gate_head(qq, a, cc, cv) if tank_depth is None else float(tank_depth)
         lip_top = a + (0.5 * t if gate_lip == "round" else 0.0)
-        _check(H > lip_top, "tank_depth", H, f"> the gate lip's top = {lip_top:.6g} m "
-               "(gate_opening, plus the radius of a round lip)")
+        if tank_depth is None:  # the lossless head: the opening must make a supercritical jet
+            yc = critical_depth(qq)
+            _check(cc * a < yc, "gate_opening", a,
+                   f"< {yc / cc:.6g} m for q = {qq:.6g} m^2/s: its jet (Cc a, Cc = {cc:g} for the "
+                   f"{gate_lip} lip) must be below the critical depth {yc:.6g} m, or the gate does "
+                   "not control the flow and no tank head exists (lower the opening or raise q)")
+            H = gate_head(qq, a, cc, cv)
+            _check(H > lip_top, "gate_opening", a,
+                   f"such that the lossless head for q = {qq:.6g} m^2/s ({H:.6g} m) stands above the "
+                   f"gate lip's top = {lip_top:.6g} m (the opening plus the radius of a round lip): "
+                   "lower the opening, raise q, or give tank_depth")
+        else:
+            H = float(tank_depth)
+            _check(H > lip_top, "tank_depth", H, f"> the gate lip's top = {lip_top:.6g} m "
+                   "(gate_opening, plus the radius of a round lip)")
         Lt = 2.0 * H if tank_length is None else float(tank_length)
         Ht = 1.25 * H if tank_height is None else float(tank_height)
         _check(Ht > H, "tank_height", Ht, f"> tank_depth = {H:.6g} m")

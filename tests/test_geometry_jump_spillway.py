@@ -303,6 +303,13 @@ def test_jump_round_gate_lip():
         build_hydraulic_jump(gate_lip="round", gate_thickness=t, tank_depth=0.15)
     with pytest.raises(ValueError, match="gate_lip"):
         build_hydraulic_jump(gate_lip="sharp")
+    # a derived head names the opening and says why: below the lip's top, or no gate
+    # control at all (the opening at or above the critical depth of q: gate_head's only
+    # root would be H = a)
+    with pytest.raises(ValueError, match=r"gate_opening = 0.036 .*lossless head .* lip's top"):
+        build_hydraulic_jump(gate_lip="round", gate_thickness=t, q=0.0325)
+    with pytest.raises(ValueError, match=r"gate_opening = 0.036 .*critical depth"):
+        build_hydraulic_jump(gate_lip="round", gate_thickness=t, q=0.02, d1=0.01)
 
 
 def test_jump_d1_above_gate_lip():
