@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geometry.model import SceneGeometry
+from foam_cases.domain import column_domain, domain_tolerance
 
 KINK_DEGREES = 20.0
 """A bed vertex where the direction turns by more than this starts a new column."""
@@ -86,20 +87,14 @@ def bed_layout(geometry: SceneGeometry) -> BedLayout | None:
     domain is not a channel over a bed (no vertical ends, no flat top, a bed that runs
     backwards, a side boundary change below the bed's top, ...)."""
     poly = np.asarray(geometry.domain_polygon, float)
-    scale = max(float(np.ptp(poly[:, 0])), float(np.ptp(poly[:, 1])), 1e-12)
-    tol = 1e-9 * scale
-    if np.sum((poly[:, 0] - np.roll(poly[:, 0], -1)) * (poly[:, 1] + np.roll(poly[:, 1], -1))) < 0:
-        poly = poly[::-1]  # counter-clockwise
-    x_l, x_r, top = poly[:, 0].min(), poly[:, 0].max(), poly[:, 1].max()
-    on_left = np.flatnonzero(np.abs(poly[:, 0] - x_l) <= tol)
-    start = on_left[np.argmin(poly[on_left, 1])]
-    poly = np.roll(poly, -start, axis=0)
-    right = np.flatnonzero(np.abs(poly[:, 0] - x_r) <= tol)
-    end = int(right.min())
-    bed, rest = poly[:end + 1], poly[end + 1:]
-    # the rest: (x_r, top), (x_l, top) -- vertical ends and a flat top
-    if len(rest) != 2 or not (np.all(np.abs(rest[:, 1] - top) <= tol)
-                              and abs(rest[0, 0] - x_r) <= tol and abs(rest[1, 0] - x_l) <= tol):
+    tol = domain_tolerance(poly)
+    dom = column_domain(geometry)
+    if dom is None:
+        return None
+    bed, top = dom.lower, float(poly[:, 1].max())
+    x_l, x_r = dom.x_left, dom.x_right
+    # the rest of the polygon: (x_r, top), (x_l, top) -- vertical ends and a flat top
+    if len(poly) != len(bed) + 2 or len(dom.upper) != 2 or not np.all(np.abs(dom.upper[:, 1] - top) <= tol):
         return None
     d = np.diff(bed, axis=0)
     if np.any(d[:, 0] < -tol) or len(bed) < 2:

@@ -84,7 +84,8 @@ from geometry.particles import points_in_polygon
 from foam_cases.bed_mesh import FLUID_ZONE, add_bed_blocks, bed_layout
 from foam_cases.foamio import read_foam_file, write_foam_file
 from foam_cases.gate import unsupported_solids
-from foam_cases.staircase import column_domain, staircase, staircase_specs
+from foam_cases.domain import column_domain
+from foam_cases.staircase import staircase, staircase_specs
 
 FRONT = "front"
 BACK = "back"
@@ -310,11 +311,11 @@ def _make_transfinite(cell_size: float, bands: tuple[tuple[float, float], ...] =
         pa = gmsh.model.getValue(0, abs(a), [])
         pb = gmsh.model.getValue(0, abs(b), [])
         size = cell_size
-        if bands and abs(pa[0] - pb[0]) <= 1e-9 * max(1.0, abs(pa[0])):  # gmsh y = scene z
+        vertical = abs(pa[0] - pb[0]) <= 1e-9 * max(1.0, abs(pa[0]))  # gmsh y = scene z
+        if bands and vertical:
             size = cell_size * band_factor(bands, 0.5 * (pa[1] + pb[1]))
         n = max(1, int(round(math.dist(pa, pb) / size)))
         if grid is not None:
-            vertical = abs(pa[0] - pb[0]) <= 1e-9 * max(1.0, abs(pa[0]))
             lines, lo, hi = (grid[1], *sorted((pa[1], pb[1]))) if vertical else \
                 (grid[0], *sorted((pa[0], pb[0])))
             half = 0.5 * float(np.diff(lines).min())  # gmsh's points are not bit-exact
@@ -346,7 +347,7 @@ def write_extruded_msh(geometry: SceneGeometry, path: str | Path, *, cell_size: 
 
     style (a MeshStyle or its name; None or "auto": by shape): None picks STRUCTURED
     when every region is rectilinear, else STAIRCASE when the domain lies between two
-    vertical ends, a bed and a ceiling (`foam_cases.staircase.column_domain`: a channel
+    vertical ends, a bed and a ceiling (`foam_cases.domain.column_domain`: a channel
     over a curved bed, a tank behind a round-lipped gate), else UNSTRUCTURED; BED (bed-following,
     non-orthogonal: interFoam v1912 blows up on it) only when asked for; asking for
     STRUCTURED, STAIRCASE or BED on other shapes is a ValueError.

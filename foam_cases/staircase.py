@@ -51,6 +51,7 @@ from geometry.gmsh_model import BoundarySpec, RegionSpec
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import points_in_polygon
 from foam_cases.bed_mesh import FLUID_ZONE
+from foam_cases.domain import ColumnDomain, column_domain
 
 
 @dataclass(frozen=True)
@@ -63,24 +64,17 @@ class Staircase:
     first_row: np.ndarray  # (nx,) index of each column's lowest fluid cell
     polygon: np.ndarray  # (m, 2)
     edges: tuple[tuple[str, BoundaryKind, tuple[tuple[float, float], tuple[float, float]]], ...]
-    last_row: np.ndarray | None = None  # (nx,) each column's highest fluid cell; None: the top row
-
-    @property
-    def top_row(self) -> np.ndarray:
-        """(nx,) index of each column's highest fluid cell."""
-        if self.last_row is None:
-            return np.full(len(self.xs) - 1, len(self.zs) - 2)
-        return self.last_row
+    last_row: np.ndarray  # (nx,) index of each column's highest fluid cell
 
     @property
     def n_cells(self) -> int:
-        return int(np.sum(self.top_row - self.first_row + 1))
+        return int(np.sum(self.last_row - self.first_row + 1))
 
     @property
     def area(self) -> float:
         """Fluid area: the sum of the fluid cells' areas."""
         dx = np.diff(self.xs)
-        return float(np.sum(dx * (self.zs[self.top_row + 1] - self.zs[self.first_row])))
+        return float(np.sum(dx * (self.zs[self.last_row + 1] - self.zs[self.first_row])))
 
 
 def grid_lines(lo: float, hi: float, keys, cell_size: float, tol: float) -> np.ndarray:
@@ -99,41 +93,6 @@ def grid_lines(lo: float, hi: float, keys, cell_size: float, tol: float) -> np.n
 def _nearest_boundary(geometry: SceneGeometry, p: np.ndarray) -> tuple[str, BoundaryKind]:
     _, b = geometry.nearest_boundary(p)
     return b.name, b.kind
-
-
-@dataclass(frozen=True)
-class ColumnDomain:
-    """A domain between two vertical ends x_left, x_right whose polygon is a lower chain
-    (the bed, left to right) and an upper chain (the ceiling: a flat top, or a tank's top
-    and a gate hanging into the flow, right to left) joined by the ends."""
-
-    x_left: float
-    x_right: float
-    lower: np.ndarray  # (k, 2) from the lowest point of the left end to the right end
-    upper: np.ndarray  # (m, 2) from the highest point of the right end to the left end
-
-
-def column_domain(geometry: SceneGeometry) -> ColumnDomain | None:
-    """The scene's domain as a `ColumnDomain`, or None when its polygon does not run
-    bed - right end - ceiling - left end (each end a vertical segment)."""
-    poly = np.asarray(geometry.domain_polygon, float)
-    scale = max(float(np.ptp(poly[:, 0])), float(np.ptp(poly[:, 1])), 1e-12)
-    tol = 1e-9 * scale
-    if np.sum((poly[:, 0] - np.roll(poly[:, 0], -1)) * (poly[:, 1] + np.roll(poly[:, 1], -1))) < 0:
-        poly = poly[::-1]  # counter-clockwise
-    x_l, x_r = float(poly[:, 0].min()), float(poly[:, 0].max())
-    on_left = np.flatnonzero(np.abs(poly[:, 0] - x_l) <= tol)
-    poly = np.roll(poly, -int(on_left[np.argmin(poly[on_left, 1])]), axis=0)
-    left = np.abs(poly[:, 0] - x_l) <= tol
-    right = np.flatnonzero(np.abs(poly[:, 0] - x_r) <= tol)
-    r0, r1 = int(right.min()), int(right.max())
-    back = np.flatnonzero(left[r1 + 1:])
-    if r1 - r0 + 1 != len(right) or left[1:r0 + 1].any() or not len(back):
-        return None  # an end is not one vertical segment, or the domain folds back to it
-    j = r1 + 1 + int(back[0])  # where the ceiling reaches the left end
-    if not left[j:].all():
-        return None
-    return ColumnDomain(x_l, x_r, poly[:r0 + 1], poly[r1:j + 1])
 
 
 def _grid_keys(geometry: SceneGeometry, dom: ColumnDomain, tol: float) -> tuple[set, set]:
@@ -224,9 +183,8 @@ def staircase(geometry: SceneGeometry, cell_size: float) -> Staircase:
         for p, q in zip(knots[:-1], knots[1:]):
             name, kind = _nearest_boundary(geometry, 0.5 * (p + q))
             edges.append((name, kind, (tuple(map(float, p)), tuple(map(float, q)))))
-    full = bool(np.all(last == len(zc) - 1))
     return Staircase(xs=xs, zs=zs, first_row=first, polygon=pts, edges=tuple(edges),
-                     last_row=None if full else last)
+                     last_row=last)
 
 
 def staircase_specs(st: Staircase) -> tuple[list[RegionSpec], list[BoundarySpec]]:

@@ -56,13 +56,13 @@ def test_staircase_keeps_the_gate_opening_and_the_water(tank, cell):
     a, t = p["gate_opening"], geo.parameters["gate_thickness"]
     under = (st.xs[:-1] >= -t - 1e-12) & (st.xs[1:] <= 1e-12)
     assert under.any()
-    ceiling = st.zs[st.top_row[under] + 1]
+    ceiling = st.zs[st.last_row[under] + 1]
     assert ceiling.min() == pytest.approx(a, abs=1e-12)
     assert np.all(ceiling >= a - 1e-12)
     assert np.min(np.abs(st.xs - 0.0)) < 1e-12 and np.min(np.abs(st.xs + t)) < 1e-12
     area = polygon_area(np.asarray(geo.domain_polygon, float))
     assert abs(st.area / area - 1.0) < 0.005, (st.area, area)
-    assert np.all(st.top_row >= st.first_row)
+    assert np.all(st.last_row >= st.first_row)
     gate_edges = [seg for name, _, seg in st.edges if name == "gate"]
     mids = np.array([[(p0[0] + p1[0]) / 2, (p0[1] + p1[1]) / 2] for p0, p1 in gate_edges])
     assert len(gate_edges) > 10 and np.all((mids[:, 0] >= -t - 1e-9) & (mids[:, 0] <= 1e-9))
