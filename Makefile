@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -104,6 +104,12 @@ bench-jump-cases-openfoam: setup
 bench-jump-tank-resolution: setup
 	$(call run_matrix,jump-tank-resolution,,,2)
 
+# The tank fed with the flow (benchmarks/matrices/jump-tank-flow.toml: the level free,
+# rising until the gate passes q; 15 s), both solvers, two at once. Results in
+# results/jump-tank-flow.
+bench-jump-tank-flow: setup
+	$(call run_matrix,jump-tank-flow,,,2)
+
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup
 	$(PY) -m benchmarks.perf --out $(RESULTS)/perf
@@ -118,7 +124,7 @@ stability: setup
 # The report of each matrix folder that exists (results/ci, results/ci-alone,
 # results/full, results/jump-cases, results/stability), from whatever summaries are
 # there; REPORT_DIRS=path picks others.
-REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/ci-alone $(RESULTS)/full $(RESULTS)/jump-cases $(RESULTS)/jump-cases-openfoam $(RESULTS)/jump-tank-resolution $(RESULTS)/stability)
+REPORT_DIRS ?= $(wildcard $(RESULTS)/ci $(RESULTS)/ci-alone $(RESULTS)/full $(RESULTS)/jump-cases $(RESULTS)/jump-cases-openfoam $(RESULTS)/jump-tank-resolution $(RESULTS)/jump-tank-flow $(RESULTS)/stability)
 report: setup
 	@[ -n "$(strip $(REPORT_DIRS))" ] || { echo "report: no results in $(RESULTS)/ci or $(RESULTS)/full (run make ci)" >&2; exit 1; }
 	@for d in $(REPORT_DIRS); do $(PY) -m reports $$d || exit $$?; done

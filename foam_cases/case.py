@@ -23,6 +23,10 @@ own laminar damBreak tutorial, with:
   with water below H), so the still-water level H is held at the inlet section and
   the inflow is whatever the pressure drives through it (SPH holds the same level
   with its Flather inlet);
+* a flow-fed tank's inlet (``{"kind": "flow", "level": H, "velocity": q / H}``, the
+  jump's tank fed by a pump): the prescribed inflow above with d1 = H, so q enters
+  over the inlet segment (which lies wholly below the initial level H) and the tank's
+  level rises or falls until the gate passes q (SPH's flow inlet prescribes the same);
 * an outlet (OUTLET) that holds the tailwater level d2 by its static pressure:
   p_rgh ``prghPressure``, which fixes p (not p_rgh) on each face and sets p_rgh =
   p - rho_f g (hRef - z) with the face's own density rho_f. p is the hydrostatic
@@ -164,10 +168,12 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
                     s: CaseSettings) -> OpenBoundaries | None:
     """The inflow / outflow of the scene from ``parameters["derived"]`` (as
     `geometry.hydraulic_jump` records it): ``inlet = {"kind": "velocity", "depth": d1,
-    "velocity": v1}`` (the prescribed inflow) or ``{"kind": "level", "level": H}`` (the
+    "velocity": v1}`` or ``{"kind": "flow", "level": H, "velocity": q / H}`` (the
+    prescribed inflow, over the faces below the depth / level) or ``{"kind": "level",
+    "level": H}`` (the
     level H held by the inlet's static pressure, the flow whatever the downstream
     control passes: a reservoir, the jump's tank; a ``velocity`` or ``mean_speed`` it
-    carries is only the design estimate q / H, as `sph.open_boundaries.from_geometry`
+    carries is only the design estimate q / H, as `sph.open_boundary_specs.from_geometry`
     reads it) and ``outlet_level`` (d2; None: free outfall). None when the mesh has no
     INLET or OUTLET patch; ValueError when it has an inlet the parameters do not
     describe."""

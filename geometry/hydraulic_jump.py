@@ -22,9 +22,13 @@ gate is a notch of the fluid domain from the top down to the lip (not a SOLID re
 it does not move, so its particles are fixed walls and OpenFOAM sees a wall patch). The
 gate's upstream face reaches the tank top (tank_height), its downstream face the channel
 top (channel_height). With ``tank_inflow`` (default) the tank's back wall below
-tank_depth is the INLET ``inlet`` that holds the tank level (the flow q enters there at
-q / tank_depth); above it, and the whole back wall without ``tank_inflow`` (a draining
-tank), it is a wall.
+tank_depth is the INLET ``inlet``; above it, and the whole back wall without
+``tank_inflow`` (a draining tank), it is a wall. ``tank_feed`` says what the inlet
+holds: ``"level"`` (default) the tank level tank_depth (the flow is whatever the gate
+passes at that head; q / tank_depth is only its design estimate), ``"flow"`` the flow q
+(a pump, as the flume's: q enters at q / tank_depth over the inlet, and the level,
+tank_depth at t = 0, rises or falls until the gate passes q; the tank's time constant
+is tank_length / (dq_0/dH), about 5.6 s for case 5's default tank).
 
 ``inflow``: the INLET ``inlet`` is the vertical segment (0, 0)-(0, d1): the prescribed
 supercritical inflow (depth d1, velocity v1); the upstream end wall above it is a wall.
@@ -117,6 +121,7 @@ CASE5_Q = 0.0468 / 0.5  # [m^2/s]
 FR1_MAX = 20.0
 LAYOUTS = ("tank", "inflow")
 TAILWATER = ("outlet", "weir")
+TANK_FEEDS = ("level", "flow")
 SCENE = "hydraulic_jump"
 
 
@@ -236,7 +241,8 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
                          channel_height: float | None = None,
                          tank_length: float | None = None, tank_depth: float | None = None,
                          tank_height: float | None = None, velocity_coefficient: float = 1.0,
-                         tank_inflow: bool = True, tailwater: str = "outlet",
+                         tank_inflow: bool = True, tank_feed: str = "level",
+                         tailwater: str = "outlet",
                          weir_height: float | None = None, weir_length: float | None = None,
                          width: float | None = 0.5, profile_stations: int = 200,
                          out_dir: str | Path | None = None,
@@ -251,7 +257,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
     channel_length: x = 0 to the outlet, default max(3.2, toe + 8 d2 [+ weir_length]).
     channel_height: default (1 + HEADROOM) d2 = 3 d2. tank_length: default 2 tank_depth.
     tank_depth: default `gate_head` (the lossless head for q through the opening).
-    tank_height: default 1.25 tank_depth.
+    tank_height: default 1.25 tank_depth. tank_feed: ``"level"`` or ``"flow"`` (above).
     tailwater: ``"outlet"`` or ``"weir"`` (weir_height, weir_length: defaults above).
     width: channel width [m] (recorded only; None for a unit width). With `out_dir` the
     mesh is written to ``<out_dir>/hydraulic_jump.msh``. Raises ValueError naming the
@@ -263,12 +269,13 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         channel_length=channel_length, channel_height=channel_height,
         tank_length=tank_length, tank_depth=tank_depth, tank_height=tank_height,
         velocity_coefficient=velocity_coefficient, tank_inflow=tank_inflow,
-        tailwater=tailwater, weir_height=weir_height, weir_length=weir_length, width=width,
+        tank_feed=tank_feed, tailwater=tailwater, weir_height=weir_height, weir_length=weir_length, width=width,
         profile_stations=profile_stations, mesh_size=mesh_size).items()}
     _check(layout in LAYOUTS, "layout", layout, f"one of {LAYOUTS}")
     _check(tailwater in TAILWATER, "tailwater", tailwater, f"one of {TAILWATER}")
     _check(gate_lip in GATE_LIPS, "gate_lip", gate_lip, f"one of {tuple(GATE_LIPS)}")
     _check(isinstance(tank_inflow, bool), "tank_inflow", tank_inflow, "True or False")
+    _check(tank_feed in TANK_FEEDS, "tank_feed", tank_feed, f"one of {TANK_FEEDS}")
     _check(isinstance(profile_stations, int) and not isinstance(profile_stations, bool)
            and profile_stations >= 2, "profile_stations", profile_stations, "an integer >= 2")
     _optional_positive("mesh_size", mesh_size)
@@ -395,7 +402,7 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         q=qq, v1=v1, fr1=fr, d2=d2, d2_belanger=d2_belanger, critical_depth=yc,
         fr2=qq / d2 / math.sqrt(G * d2), Q=None if width is None else qq * float(width),
         channel_length=L, channel_height=Hc, toe_x=x_toe,
-        inlet=(dict(kind="level", level=H, velocity=qq / H) if tank and tank_inflow else
+        inlet=(dict(kind=tank_feed, level=H, velocity=qq / H) if tank and tank_inflow else
                None if tank else dict(kind="velocity", depth=d1, velocity=v1)),
         outlet_level=d2 if tailwater == "outlet" else None, outlet_mean_speed=qq / d2,
         outlet_speed_known=not tank,  # the inflow layout prescribes q: the outlet passes q / d2

@@ -43,8 +43,8 @@ from sph.flow_count import section_array
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
-from sph.open_boundaries import (FAR, Inlet, Outlet, buffer_floor, buffer_particles,
-                                 from_geometry, spec_arrays)
+from sph.open_boundary_specs import (FAR, Inlet, Outlet, buffer_floor, buffer_particles,
+                                     from_geometry, spec_arrays)
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, dynamic_chunks, make_step

@@ -94,6 +94,35 @@ def test_tank_inlet_holds_the_level_as_sph_does(tank, openfoam, tmp_path):
     assert 0.37 < H < 0.39
 
 
+@pytest.mark.openfoam
+def test_flow_fed_tank_inlet_prescribes_q_and_leaves_the_level_free(openfoam, tmp_path):
+    """With ``tank_feed=flow`` the same inlet segment (the back wall below the lossless
+    head H) is a prescribed inflow: U = q / H on every face (all below H), water only,
+    no held level; the geometry and the SPH inlet carry the same (sph.open_boundaries:
+    the speed q / H, the level H only the initial one)."""
+    from benchmarks.analytic import CHACHEREAU_CHANSON_CASES  # noqa: PLC0415
+    from foam_cases.boundaries import bc  # noqa: PLC0415
+    from geometry.model import BoundaryKind  # noqa: PLC0415
+    from sph.open_boundary_specs import from_geometry  # noqa: PLC0415
+
+    case5 = CHACHEREAU_CHANSON_CASES[4]
+    geo, _ = tank_geometry(tank_feed="flow")
+    derived = geo.parameters["derived"]
+    H, q = derived["inlet"]["level"], derived["q"]
+    assert derived["inlet"]["kind"] == "flow" and q == pytest.approx(case5.Q / case5.width)
+    mesh = build_mesh(geo, tmp_path / "case", cell_size=0.009)
+    ob = open_boundaries(geo, mesh, CaseSettings(end_time=1.0, output_interval=0.1))
+    assert ob.inlet_level is None and ob.inlet_velocity == pytest.approx(q / H)
+    assert np.all(ob.face_z["inlet"] < H)
+    u = bc(BoundaryKind.INLET, "U", "inlet", ob)
+    assert u["type"] == "fixedValue"
+    assert bc(BoundaryKind.INLET, "alpha.water", "inlet", ob)["type"] == "fixedValue"
+    assert bc(BoundaryKind.INLET, "p_rgh", "inlet", ob)["type"] == "fixedFluxPressure"
+    inlets, _, _ = from_geometry(geo)
+    assert inlets and all(i.follow_level and i.speed == pytest.approx(q / H) and i.surface == H
+                          for i in inlets)
+
+
 @pytest.fixture(scope="module")
 def ci_tank(openfoam):
     """The ci matrix's interFoam tank-layout run (`tests.ci_runs`; 5 s, last 2.5 s)."""

@@ -555,6 +555,7 @@ def _no_gmsh(*args, **kwargs):
     (dict(layout="inflow", tank_length=-1.0), "tank_length"),
     (dict(velocity_coefficient=1.5), "velocity_coefficient"),
     (dict(tank_inflow="yes"), "tank_inflow"),
+    (dict(tank_feed="pump"), "tank_feed"),
     (dict(tailwater="weir", weir_height=0.3), "weir_height"),
     (dict(tailwater="weir", weir_length=-1.0), "weir_length"),
     (dict(profile_stations=1), "profile_stations"),

@@ -94,6 +94,14 @@ def test_tank_matrices_pair_the_solvers_on_the_same_work():
         assert r.sets["layout"] == "tank" and r.case_variant == "tank"
     assert dps["sph"] == dps["openfoam"] == {0.009, 0.0072, 0.006}
     assert len({r.id for r in res.runs}) == len(res.runs)
+    fed = load("jump-tank-flow")  # the flow-fed tank: every case in both solvers, alike
+    pairs = {}
+    for r in fed.runs:
+        spec = spec_of(r)
+        assert spec.params["tank_feed"] == "flow" and spec.params["layout"] == "tank"
+        pairs.setdefault(r.preset, {})[r.solver] = (round(spec.dp, 6), spec.params["end_time"],
+                                                    spec.params["window"])
+    assert pairs and all(p["sph"] == p["openfoam"] for p in pairs.values())
 
 
 def test_bad_matrix_entries_name_the_field(tmp_path):

@@ -159,3 +159,19 @@ def test_momentum_coefficient_of_uniform_and_concentrated_profiles():
         pytest.approx(1.0, rel=1e-12)
     assert m.momentum_coefficient(t, d * ones, u * d * ones, (2 * u) ** 2 * (d / 2) * ones, 0.5) == \
         pytest.approx(2.0, rel=1e-12)
+
+
+def test_gate_metrics_split_a_tank_deficit_into_level_gate_and_storage():
+    """A tank gauge rising at r through the window: tank_level is the window mean against
+    the held head, gate_cd the flow over the lossless flow of that mean head
+    (`geometry.hydraulic_jump.gate_flow`), tank_storage = tank_length r / q."""
+    from benchmarks.scenes.hydraulic_jump import gate_metrics  # noqa: PLC0415
+    from geometry.hydraulic_jump import gate_flow  # noqa: PLC0415
+
+    derived = dict(gate_opening=0.036, gate_contraction=1.0, tank_depth=0.377, tank_length=0.754, q=0.0936)
+    t = np.linspace(0.0, 10.0, 201)
+    level = 0.377 + 0.004 * (t - 8.5)  # 4 mm/s, mean 0.377 over the last 3 s
+    m = gate_metrics(t, level, 0.09, derived, 7.0)
+    assert m["tank_level"].value == pytest.approx(0.377, rel=1e-3)
+    assert m["gate_cd"].value == pytest.approx(0.09 / gate_flow(0.377, 0.036, 1.0), rel=2e-3)
+    assert m["tank_storage"].value == pytest.approx(0.754 * 0.004 / 0.0936, rel=1e-9)

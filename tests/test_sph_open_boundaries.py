@@ -7,10 +7,11 @@ import pytest
 
 from sph.config import SolverConfig
 from sph.neighbours import make_grid
-from sph.open_boundaries import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
-                                 SPONGE_RATE,
-                                 Inlet, OpenBoundaryError, Outlet, buffer_particles,
-                                 hydrostatic_rho, make_open_boundaries, spec_arrays)
+from geometry.sponge import SPONGE_RATE
+from sph.open_boundaries import make_open_boundaries
+from sph.open_boundary_specs import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
+                                     Inlet, OpenBoundaryError, Outlet, buffer_particles,
+                                     hydrostatic_rho, spec_arrays)
 
 DP = 0.01
 LAYERS = 3

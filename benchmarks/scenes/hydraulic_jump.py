@@ -118,6 +118,9 @@ PARAMS = (
           "gate opening for a case (the jet leaves the rounded gate at its opening), d1 otherwise",
           lo=0.0, hi=1.0),
     Param("gate_opening", float, 0.036, "m", "sluice-gate opening (tank layout)", lo=0.001, hi=1.0),
+    Param("tank_feed", str, "level", doc="tank layout: what the tank's inlet holds, the level "
+          "(the lossless head of q; the gate decides the flow) or the flow q (a pump, as in the "
+          "flume; the level starts at that head and finds its own)", choices=("level", "flow")),
     Param("gate_lip", str, "round", doc="tank layout: the gate's lip, round (the flume's gate, a "
           "semicircle 0.3 m across: no contraction) or flat (a 0.025 m plate, Cc 0.61)",
           choices=("round", "flat")),
@@ -230,6 +233,7 @@ class HydraulicJump(Scene):
         return build_hydraulic_jump(
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
             gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
+            tank_feed=p["tank_feed"],
             toe_distance=p["toe_distance"], tailwater=p["tailwater"],
             channel_height=p["channel_height"] or None, channel_length=p["channel_length"] or None,
             width=c.width if c else None,
@@ -408,12 +412,21 @@ def gate_metrics(t, tank_level, q_up: float, derived: dict, t0: float) -> dict[s
     `geometry.hydraulic_jump.gate_flow` (Bernoulli from the tank to the vena contracta
     Cc a, Cv = 1), against 1, reported. A deficit of Q_up against q splits into what the
     level missed (tank_level) and what the gate lost at its real head (gate_cd < 1: its
-    energy loss and contraction, as the walls and the resolution make them)."""
+    energy loss and contraction, as the walls and the resolution make them).
+    ``tank_storage``: the share of q the tank still stores, tank_length dH/dt / q with
+    dH/dt the least-squares slope of the gauge over the window (a flow-fed tank, whose
+    level is free, is steady when it is 0: the gate then passes what the pump gives)."""
     h = flow_rate_mean(t, tank_level, t0)
     q0 = gate_flow(h, derived["gate_opening"], derived["gate_contraction"])
     cd = q_up / q0 if q0 > 0 else float("nan")
+    t = np.asarray(t, float)
+    late = t >= t0
+    rate = float(np.polyfit(t[late], np.asarray(tank_level, float)[late], 1)[0]) \
+        if np.count_nonzero(late) >= 2 else float("nan")
     return {"tank_level": Metric.against("tank_level", h, derived["tank_depth"], "m", None, relative=True),
-            "gate_cd": Metric("gate_cd", cd, 1.0, cd - 1.0, "-")}
+            "gate_cd": Metric("gate_cd", cd, 1.0, cd - 1.0, "-"),
+            "tank_storage": Metric("tank_storage", derived["tank_length"] * rate / derived["q"],
+                                   None, None, "-")}
 
 
 def velocity_stations(series: Series, probes, toe: float, v1: float,
