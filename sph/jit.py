@@ -26,6 +26,14 @@ lives where numba puts it (``__pycache__`` beside the sources, or ``NUMBA_CACHE_
 ``SPILLBENCH_JIT_CACHE=0`` turns it off. Functions compiled with ``inline="always"`` are
 inlined into their callers and only carry a key.
 
+Every keyed function's qualified name carries the first 12 hex digits of its key, so the
+machine code of two variants of one closure never shares a symbol name: numba mangles
+names from the qualified name and a per-process counter, and the 2D and the 3D step,
+compiled in two processes under the same counter and then loaded from the cache into
+one (the test suite: the 3D tank, then a 2D run with inlets), linked the 2D step's call
+to its force stage to the 3D one's code and crashed (2026-12-22, a segmentation fault in
+a parfor of the 3D interactions).
+
 Code loaded from the cache and the same function compiled in the process agree to
 round-off, not bitwise: on one dam-break state the interaction sums differed in their
 last bits (2026-12-15; each path is deterministic run to run). A bitwise comparison of
@@ -132,8 +140,14 @@ class _KeyedCache(FunctionCache):
 
 
 def _decorate(py_func, options: dict):
-    dispatcher = numba.njit(**options)(py_func)
     key = function_key(py_func, options)
+    if key is not None:
+        # one symbol name per variant: numba mangles a function's name from its qualified
+        # name and a per-process counter, so two variants of one closure (the 2D and the 3D
+        # step) compiled in two processes can carry the same symbol, and loaded from the
+        # cache into one process the second one's calls bind to the first one's code
+        py_func.__qualname__ = f"{py_func.__qualname__}__{key[:12]}"
+    dispatcher = numba.njit(**options)(py_func)
     setattr(dispatcher, KEY_ATTR, key)
     if key is not None and options.get("inline", "never") == "never" and cache_enabled():
         dispatcher._cache = _KeyedCache(py_func, key)

@@ -126,3 +126,32 @@ def test_every_compiled_stage_of_a_step_is_keyed():
             if hasattr(cell.cell_contents, "py_func"):
                 todo.append(cell.cell_contents)
     assert len(seen) > 10
+
+
+_VARIANTS = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from jit_variants import make
+import numpy as np
+print(json.dumps([make(float(c))(np.ones(4)) for c in sys.argv[2:]]))
+"""
+
+
+def _variants(cache_dir, *constants) -> list:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir), SPILLBENCH_JIT_CACHE="1")
+    r = subprocess.run([sys.executable, "-c", _VARIANTS, os.path.dirname(__file__), *map(str, constants)],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stderr[-2000:]}"
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_two_variants_compiled_apart_and_loaded_together_keep_their_own_code(tmp_path):
+    """Each variant compiled in a process of its own (numba's per-process name counter
+    gives both the same mangled names), then both loaded from the cache into one
+    process: each caller must reach its own callee. Before variant-unique names the
+    second root called the first one's parallel leaf (measured: [9.0, 9.0]); in the test
+    suite the 2D step's call to its force stage bound to the 3D step's, a segmentation
+    fault (2026-12-22)."""
+    assert _variants(tmp_path, 2.0) == [9.0]  # 4 x 2 + 1
+    assert _variants(tmp_path, 3.0) == [13.0]
+    assert _variants(tmp_path, 2.0, 3.0) == [9.0, 13.0]
