@@ -269,7 +269,8 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         channel_length=channel_length, channel_height=channel_height,
         tank_length=tank_length, tank_depth=tank_depth, tank_height=tank_height,
         velocity_coefficient=velocity_coefficient, tank_inflow=tank_inflow,
-        tank_feed=tank_feed, tailwater=tailwater, weir_height=weir_height, weir_length=weir_length, width=width,
+        tank_feed=tank_feed, tailwater=tailwater, weir_height=weir_height, weir_length=weir_length,
+        width=width,
         profile_stations=profile_stations, mesh_size=mesh_size).items()}
     _check(layout in LAYOUTS, "layout", layout, f"one of {LAYOUTS}")
     _check(tailwater in TAILWATER, "tailwater", tailwater, f"one of {TAILWATER}")
