@@ -79,7 +79,7 @@ from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, CHANSON_VMAX_DECAY, b
                                  chachereau_strouhal, chanson_vmax_decay, froude,
                                  hager_roller_length, murzyn_chanson_fluctuation,
                                  subcritical_depth_of_momentum)
-from benchmarks.metrics import (Metric, ap_statistics, balance_flows, counted_flows,
+from benchmarks.metrics import (Metric, ap_statistics, balance_flows, bore_speed, counted_flows,
                                 dominant_frequency, flow_rate_mean, fluctuation_profile,
                                 max_water_velocity, momentum_coefficient, quasi_steady_time,
                                 roller_end, storage_rate, toe_position, toe_statistics,
@@ -419,10 +419,10 @@ def gate_metrics(t, tank_level, q_up: float, derived: dict, t0: float) -> dict[s
     h = flow_rate_mean(t, tank_level, t0)
     q0 = gate_flow(h, derived["gate_opening"], derived["gate_contraction"])
     cd = q_up / q0 if q0 > 0 else float("nan")
-    t = np.asarray(t, float)
-    late = t >= t0
-    rate = float(np.polyfit(t[late], np.asarray(tank_level, float)[late], 1)[0]) \
-        if np.count_nonzero(late) >= 2 else float("nan")
+    try:  # the least-squares slope over the window, as a front's speed
+        rate = bore_speed(t, tank_level, t0, math.inf)
+    except ValueError:  # fewer than two samples
+        rate = math.nan
     return {"tank_level": Metric.against("tank_level", h, derived["tank_depth"], "m", None, relative=True),
             "gate_cd": Metric("gate_cd", cd, 1.0, cd - 1.0, "-"),
             "tank_storage": Metric("tank_storage", derived["tank_length"] * rate / derived["q"],
