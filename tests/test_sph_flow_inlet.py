@@ -80,9 +80,6 @@ def test_a_tank_fed_through_a_flow_inlet_fills_at_q_over_its_length(tmp_path):
     assert rate == pytest.approx(Q / TANK, rel=0.03)
 
 
-GRID = make_grid(2, (-0.1, -0.1), (1.2, 0.3), 0.013)
-
-
 def test_flow_inlet_keeps_its_speed_and_its_band_follows_the_measured_level():
     """One pass: the level moves towards the depth measured one support downstream,
     z_s += dt / (4 sqrt(H / g)) (d - z_s), the band's density becomes hydrostatic under
@@ -102,7 +99,7 @@ def test_flow_inlet_keeps_its_speed_and_its_band_follows_the_measured_level():
     kind[:2] = INLET
     vel = np.zeros((2, n + 4))
     rho = np.full(n + 4, 1000.0)
-    _, open_pass = make_open_boundaries(config, GRID)
+    _, open_pass = make_open_boundaries(config, make_grid(2, (-0.1, -0.1), (1.2, 0.3), config.support))
     dt = 1.0e-3
     open_pass(n, pos, vel, rho, np.full(n + 4, 0.1), kind, np.full(n + 4, -1, np.int16), np.ones(n + 4),
               np.zeros((2, 0)), np.zeros(0), np.zeros((3, 0)), inl, out, np.zeros(4, np.int64), np.zeros(4), dt)
