@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -109,6 +109,12 @@ bench-jump-tank-resolution: setup
 # results/jump-tank-flow.
 bench-jump-tank-flow: setup
 	$(call run_matrix,jump-tank-flow,,,2)
+
+# The tailwater moved to place the toe at 1.5 m, as in the flume (benchmarks/matrices/
+# jump-toe.toml: `tailwater = "toe"`, both layouts, both solvers, 15-20 s), two at once.
+# Results in results/jump-toe.
+bench-jump-toe: setup
+	$(call run_matrix,jump-toe,,,2)
 
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup

@@ -9,13 +9,18 @@ import math
 import os
 from pathlib import Path
 
+import numpy as np
+
 from benchmarks.scenes import RunSpec, SceneError, Series
 from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
 from benchmarks.summary import now, write_summary
 from geometry.model import BoundaryKind
 from geometry.probes import FlowSection
-from geometry.series import read_series
+from geometry.control import OUTLET_LEVEL
+from geometry.series import read_series, write_series
 from sph.config import Integrator
+
+CONTROL_FILE = "control.csv"
 
 
 def solver_params(solver: str):
@@ -57,15 +62,21 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
         sections = sum(isinstance(p, FlowSection) for p in geometry.probes)
         if sections and config.integrator is Integrator.SYMPLECTIC:  # particle counts (sph.flow_count)
             config = dataclasses.replace(config, count_sections=sections)
-        record = _run_sph(spec, geometry, config, out, progress, resume, checkpoint_interval)
+        control = _control(spec, geometry, out)
+        record = _run_sph(spec, geometry, config, out, progress, resume, checkpoint_interval, control)
     else:
         geometry = _geometry(spec, out)
-        record = _run_openfoam(spec, geometry, out, progress)
+        control = _control(spec, geometry, out)
+        record = _run_openfoam(spec, geometry, out, progress, control)
     record.update({"started": started, "finished": now()})
+    if control is not None:
+        record["files"]["control"] = write_control(out / CONTROL_FILE, control, geometry.scene, spec.solver)
     metrics = {}
     series_path = out / "probes.csv"
     if series_path.exists():
         _, t, cols = read_series(series_path)
+        if control is not None and (out / CONTROL_FILE).exists():
+            cols.update(control_columns(out / CONTROL_FILE, t))
         if t.size >= 2:
             try:
                 metrics = scene.metrics(spec.params, Series(t, cols), spec.dp)
@@ -88,6 +99,27 @@ def _geometry(spec: RunSpec, out: Path):
         raise SceneError(str(err)) from None
 
 
+def _control(spec: RunSpec, geometry, out: Path):
+    """The scene's boundary control; its history of an earlier run in `out` is removed."""
+    (out / CONTROL_FILE).unlink(missing_ok=True)
+    return spec.scene.control(spec.params, geometry)
+
+
+def write_control(path: Path, control, scene: str, solver: str) -> str:
+    """The control's history (time, toe seen, filtered toe, level held) as a series in
+    the common format; returns the file name."""
+    h = control.history()
+    write_series(path, h["t"], {k: v for k, v in h.items() if k != "t"},
+                 {"solver": solver, "scene": scene, "what": "boundary control (geometry.control)"})
+    return path.name
+
+
+def control_columns(path: Path, t) -> dict:
+    """The control's held values on the probe times `t` (the level held after each)."""
+    _, tc, cols = read_series(path)
+    return {OUTLET_LEVEL: np.interp(t, tc, cols[OUTLET_LEVEL])} if tc.size else {}
+
+
 def _base_record(spec: RunSpec) -> dict:
     rec = spec.record()
     return {"scene": rec["scene"], "solver": rec["solver"], "preset": rec["preset"],
@@ -95,7 +127,7 @@ def _base_record(spec: RunSpec) -> dict:
 
 
 def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume: bool = False,
-             checkpoint_interval: float | None = None) -> dict:
+             checkpoint_interval: float | None = None, control=None) -> dict:
     from sph.run import RunOptions, simulate  # noqa: PLC0415 (numba import is slow)
 
     options = RunOptions(end_time=spec.end_time, out_dir=out, output_interval=spec.output_interval,
@@ -104,7 +136,7 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume:
                          max_energy_growth=spec.solver_options["stop_energy_growth"],
                          remove_through_wall=spec.solver_options["remove_through_wall"],
                          side_wall_reach=spec.solver_options["side_wall_reach"],
-                         resume=resume, **({} if checkpoint_interval is None
+                         resume=resume, control=control, **({} if checkpoint_interval is None
                                            else {"checkpoint_interval": checkpoint_interval}))
     res = simulate(geometry, config, options)
     rec = _base_record(spec)
@@ -126,16 +158,19 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume:
     return rec
 
 
-def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool) -> dict:
+def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool, control=None) -> dict:
     from foam_cases import run_case  # noqa: PLC0415
     from foam_cases.mesh import bands_record  # noqa: PLC0415
 
     o = spec.solver_options
+    if control is not None and o["n_procs"] != 1:
+        raise SceneError(f"--set n_procs={o['n_procs']} is not allowed with this scene's boundary "
+                         "control: 1 (a controlled interFoam run restarts serially)")
     bands = foam_bands(spec.scene.mesh_bands(spec.params), o)
     res = run_case(geometry, cell_size=spec.dp * o.get("cell_factor", 1.0), end_time=spec.end_time,
                    output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],
                    max_co=o["max_co"], timeout_s=o["timeout_s"] or None, progress=progress,
-                   style=o.get("mesh", "auto"), bands=bands,
+                   style=o.get("mesh", "auto"), bands=bands, control=control,
                    settings={"outlet_sponge": o.get("outlet_sponge", 0.0),
                              "turbulence": o.get("turbulence", "laminar"),
                              "no_slip": o.get("no_slip", True)})

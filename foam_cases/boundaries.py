@@ -130,6 +130,12 @@ def bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
                               "conditions for it")
 
 
+def held_level_bcs(patch: str, open_: OpenBoundaries, level: float) -> dict[str, dict]:
+    """p_rgh and alpha.water of a patch that holds `level` (a controlled outlet's new
+    level, `foam_cases.controlled`); U (pressureInletOutletVelocity) does not depend on it."""
+    return {name: _held_level_bc(name, patch, open_, level) for name in ("p_rgh", ALPHA)}
+
+
 def _held_level_bc(field_name: str, patch: str, open_: OpenBoundaries,
                    level: float | None) -> dict:
     """A patch that holds the still-water `level` by its static pressure p (not p_rgh;

@@ -196,14 +196,16 @@ def depth_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
 def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
                 depths: list[tuple[tuple[int, ...], float, float]],
                 flows: list[tuple[tuple[int, ...], float, float]],
-                points: list[tuple[tuple[int, ...], np.ndarray]] = ()) -> LineSamples:
+                points: list[tuple[tuple[int, ...], np.ndarray]] = (),
+                since: float = -math.inf) -> LineSamples:
     """Depth, flow rate, momentum flux and point values on the written times that have
     alpha.water (and U, when there are flows or points). A depth or flow probe is (its
     lines, z0, z1): depth the mean over its lines of ``sum_k alpha_k |cell_k & [z0,
     z1]|``, flow rate per unit width the same with ``alpha_k U_x,k``, momentum flux with
     ``alpha_k U_x,k^2`` (alpha clipped to [0, 1]; SPH's ``<section>:momentum``,
     `sph.probes`). A velocity profile is (its lines, heights z): at each z the mean over
-    its lines of alpha and alpha U_x of the cell holding z (`geometry.probes.VelocityProfile`)."""
+    its lines of alpha and alpha U_x of the cell holding z (`geometry.probes.VelocityProfile`).
+    since: only the times after it (a controlled run's last chunk, `foam_cases.controlled`)."""
     reader = AlphaReader(case_dir, n_cells)
     wd = [[lines[i].weights(zb, zt) for i in cols] for cols, zb, zt in depths]
     wf = [[lines[i].weights(z0, z1) for i in cols] for cols, z0, z1 in flows]
@@ -213,6 +215,8 @@ def line_series(case_dir: str | Path, n_cells: int, lines: list[LineCells],
     need_u = bool(flows) or n_points > 0
     times, drows, frows, mrows, prows, urows = [], [], [], [], [], []
     for t, name in reader.times():
+        if t <= since:
+            continue
         if need_u and not _has(reader, name, "U"):
             continue
         a = np.clip(reader.alpha(name), 0.0, 1.0)

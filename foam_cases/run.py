@@ -41,10 +41,12 @@ from typing import Any
 
 import numpy as np
 
-from geometry.model import SceneGeometry
+from geometry.control import check_control
+from geometry.model import BoundaryKind, SceneGeometry
 from geometry.series import atomic_write
 from foam_cases.case import CaseSettings, alpha_field, case_files, h_ref_value, \
     initial_velocities, open_boundaries, outlet_sponge, p_rgh_field, u_field, write_case
+from foam_cases.controlled import run_controlled
 from foam_cases.env import openfoam_version
 from foam_cases.foamio import write_foam_file
 from foam_cases.gate import Gate, applied_sources, check_topo_set_log, gate_of
@@ -230,7 +232,7 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
              max_co: float = 0.5, extra: Mapping[str, Mapping[str, Any]] | None = None,
              timeout_s: float | None = None, settings: Mapping[str, Any] | None = None,
              progress: bool = False, style: str | None = None,
-             bands: tuple[tuple[float, float], ...] = ()) -> FoamResult:
+             bands: tuple[tuple[float, float], ...] = (), control=None) -> FoamResult:
     """Run `geometry` with interFoam; write ``out_dir/probes.csv`` and keep the case in
     ``out_dir/case`` (replaced if it exists).
 
@@ -245,6 +247,9 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     for rectilinear scenes, staircase for a channel over a curved bed).
     bands: ((z_top, factor), ...), vertical grading of a structured mesh: cells
     cell_size * factor high below each z_top (`foam_cases.mesh.write_extruded_msh`).
+    control: a boundary control (`geometry.control`): the run goes in chunks and the
+    outlet level moves between them (`foam_cases.controlled`; serial; an outlet sponge
+    keeps the layout of the initial level).
     """
     check_supported(geometry)
     mesh_style(style)  # a bad name fails here, before any meshing
@@ -252,6 +257,14 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     gate = gate_of(geometry, cell_size, bands)  # NotImplementedError before any meshing
     s = CaseSettings(end_time=end_time, output_interval=output_interval, max_co=max_co,
                      n_procs=n_procs, **dict(settings or {}))
+    if control is not None:  # bad input fails here, before any meshing
+        check_control(control, output_interval)
+        if n_procs != 1:
+            raise ValueError(f"n_procs={n_procs} is not allowed with a boundary control: 1 (the "
+                             "controlled run restarts serially, foam_cases.controlled)")
+        if geometry.parameters.get("derived", {}).get("outlet_level") is None:
+            raise ValueError("a boundary control of the outlet level needs an outlet that holds "
+                             "a level (the scene's outlet_level is None)")
     if not (isinstance(cell_size, (int, float)) and math.isfinite(cell_size) and cell_size > 0):
         raise ValueError(f"cell_size must be a finite number > 0, got {cell_size!r}")
     out = Path(out_dir).resolve()  # OpenFOAM utilities run with -case from other folders
@@ -306,9 +319,21 @@ def run_case(geometry: SceneGeometry, *, cell_size: float, end_time: float,
     setup = time.perf_counter() - t0
 
     dt_min = max_co * cell_size / VELOCITY_LIMIT
-    run = run_solver(case, end_time=end_time, n_procs=n_procs, co_limit=max(20.0 * max_co, 5.0),
-                     dt_min=dt_min, timeout=timeout_s, progress=progress,
-                     label=f"interFoam {geometry.scene}")
+    wall_start = time.perf_counter()
+
+    def run_chunk(end: float, first: bool = True):
+        left = None if timeout_s is None else timeout_s - (time.perf_counter() - wall_start)
+        return run_solver(case, end_time=end, n_procs=n_procs, co_limit=max(20.0 * max_co, 5.0),
+                          dt_min=dt_min, timeout=left, progress=progress,
+                          label=f"interFoam {geometry.scene}", append=not first)
+
+    if control is None:
+        run = run_chunk(end_time)
+    else:
+        patches = [name for name, kind in mesh.patch_kinds.items() if kind == BoundaryKind.OUTLET]
+        run = run_controlled(case, control, run_chunk, end_time=end_time, plan=plan, lines=lines,
+                             n_cells=mesh.n_cells, patches=patches,
+                             open_=open_boundaries(geometry, mesh, s))
     cause = run.cause
     if run.n_steps > 0:
         gate_cells = {r.name: gate.n_across for r in gate.rows} if gate is not None else {}

@@ -121,13 +121,14 @@ def run_solver(case: str | Path, *, end_time: float, solver: str = "interFoam",
                n_procs: int = 1, co_limit: float = math.inf, dt_min: float = 0.0,
                timeout: float | None = None, poll: float = 0.2,
                progress: bool = False, label: str = "interFoam",
-               progress_every: float = 2.0) -> SolverRun:
+               progress_every: float = 2.0, append: bool = False) -> SolverRun:
     """Run `solver` in `case` to `end_time` under a `LogMonitor` (see module docstring).
 
     The run is stable when the solver printed its End line, exited with 0, reached
     end_time (to 1e-9 relative, or within half a fixed step) and no blow-up was seen.
     `timeout` is a wall-clock limit in seconds (None: none). progress: a status line
-    (simulated time, steps/s, ETA) on stderr every `progress_every` seconds.
+    (simulated time, steps/s, ETA) on stderr every `progress_every` seconds. append: the
+    log goes on after what it holds (a restarted run, `foam_cases.controlled`).
     """
     case = Path(case)
     log = case / f"log.{solver}"
@@ -143,7 +144,7 @@ def run_solver(case: str | Path, *, end_time: float, solver: str = "interFoam",
 
     cpu0 = _children_cpu()
     wall0 = time.perf_counter()
-    with open(log, "w") as out:
+    with open(log, "a" if append else "w") as out:
         proc = subprocess.Popen(cmd, cwd=case, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                 text=True, errors="replace", bufsize=1,

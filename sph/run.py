@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from geometry.control import OUTLET_LEVEL, BoundaryControl, check_control
 from geometry.model import BoundaryKind, RegionKind, SceneGeometry
 from geometry.particles import (ParticleKind, domain_lattice, extrude, near, points_in_polygon,
                                 sample_particles, side_walls)
@@ -43,6 +44,7 @@ from sph.flow_count import section_array
 from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
+from sph.held_level import check_held_outlets, set_held_level
 from sph.open_boundary_specs import (FAR, Inlet, Outlet, buffer_floor, buffer_particles,
                                      from_geometry, spec_arrays)
 from sph.particles import allocate_state, grow_state
@@ -78,6 +80,9 @@ class RunOptions:
     # 3D: side walls stand under the domain's lattice points within this distance of the
     # section's water and walls (0: under the whole domain), see `_extrude`
     side_wall_reach: float = 0.0
+    # a boundary control (`geometry.control`): called with the probe values at every
+    # output, it may move the level of the held outlets (`sph.held_level`)
+    control: BoundaryControl | None = None
 
 
 @dataclass
@@ -187,6 +192,10 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
                           region_velocity=options.region_velocity or region_velocity)
     vel = _initial_velocity(geometry, options, pos, kind)
     open_specs = _open_specs(geometry, config, options, particles.origin)
+    if options.control is not None:  # bad input fails here, before any compilation
+        check_control(options.control, options.output_interval)
+        check_held_outlets(config, open_specs[1] if open_specs is not None else np.zeros((0, 14)),
+                           options.control.initial.get(OUTLET_LEVEL))
     if open_specs is not None:
         bpos, bvel, brho, bkind = buffer_particles(config, open_specs[0], particles.origin, config.dp,
                                                    open_specs[1])
@@ -272,6 +281,9 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
     with SeriesWriter(series_path, sampler.names, meta) as writer, \
             MonitorLog(out / "monitors.csv", energy, meta, ckpt.record) as mlog:
         ckpt.replay("probes", writer)
+        if options.control is not None:  # the controller's state again, from the same samples
+            for row in ckpt.rows.get("probes", []):
+                options.control(row[0], dict(zip(sampler.names, row[1:])))
         mlog.replay(ckpt.rows.get("monitors", []))
         for k in range(k0, n_out + 1):
             t_target = min(k * options.output_interval, options.end_time)
@@ -312,6 +324,12 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
                 break
             values = sampler.sample(state, n)
             writer.append(t, values)
+            if options.control is not None:
+                change = options.control(t, values)
+                if change:
+                    n = set_held_level(state, n, config, particles.origin, change[OUTLET_LEVEL])
+                    args = [state[k] for k in ARRAY_ARGS]  # the band may have grown the arrays
+                    n = plan.refresh(n, *args)
             ckpt.record("probes", t, [values[c] for c in sampler.names])
             last_good = {name: state[name][..., :n].copy() for name in ("pos", "vel", "rho", "press", "mass", "kind")}
             if k == 0 or k == n_out or (options.frame_every and k % options.frame_every == 0):

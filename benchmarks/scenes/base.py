@@ -84,6 +84,11 @@ class Scene(ABC):
         times the cell size."""
         return None, None
 
+    def control(self, p: dict[str, Any], geometry: SceneGeometry):
+        """A boundary control both solvers run (`geometry.control`), or None (default):
+        e.g. the jump's tailwater moved to place its toe (`benchmarks.toe_control`)."""
+        return None
+
     @abstractmethod
     def build_geometry(self, p: dict[str, Any], out_dir: Path | None) -> SceneGeometry:
         ...

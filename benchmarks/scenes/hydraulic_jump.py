@@ -75,6 +75,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from benchmarks.toe_control import ToeController
+from geometry.control import OUTLET_LEVEL
 from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, CHANSON_VMAX_DECAY, belanger_d2,
                                  chachereau_strouhal, chanson_vmax_decay, froude,
                                  hager_roller_length, murzyn_chanson_fluctuation,
@@ -110,8 +112,9 @@ PARAMS = (
     Param("d1", float, 0.0444, "m", "inflow depth (case = 0)", lo=0.005, hi=1.0),
     Param("layout", str, "inflow", doc="inflow: prescribed d1, v1 at x = 0; tank: tank behind the gate",
           choices=("inflow", "tank")),
-    Param("tailwater", str, "outlet", doc="outlet at a prescribed level, or a broad-crested weir",
-          choices=("outlet", "weir")),
+    Param("tailwater", str, "outlet", doc="outlet at a prescribed level, a broad-crested weir, or "
+          "toe: the outlet's level moved to keep the toe at toe_distance, as the flume's tailwater "
+          "gate was set (`benchmarks.toe_control`; it starts at d2)", choices=("outlet", "weir", "toe")),
     Param("d2", float, 0.0, "m", "tailwater level held at the outlet; 0: the case's measured d2, "
           "or Bélanger's d2 of d1 and fr1 (case = 0)", lo=0.0, hi=10.0),
     Param("inflow_depth", float, 0.0, "m", "inflow layout: depth of the inflow at x = 0; 0: the "
@@ -234,10 +237,23 @@ class HydraulicJump(Scene):
             layout=p["layout"], d1=d1, q=q, d2=self.tailwater(p), gate_opening=p["gate_opening"],
             gate_lip=p["gate_lip"], gate_thickness=GATE_THICKNESS[p["gate_lip"]],
             tank_feed=p["tank_feed"],
-            toe_distance=p["toe_distance"], tailwater=p["tailwater"],
+            toe_distance=p["toe_distance"], tailwater="outlet" if p["tailwater"] == "toe" else p["tailwater"],
             channel_height=p["channel_height"] or None, channel_length=p["channel_length"] or None,
             width=c.width if c else None,
             profile_stations=PROFILE_STATIONS, out_dir=out_dir)
+
+    def control(self, p, geometry):
+        """``tailwater=toe``: the `ToeController` that moves the outlet level to keep the
+        toe (the metrics' `toe_position` on the toe profile) at toe_distance, from the
+        held d2, within [max(d2 / 2, 1.5 d1), min(1.5 d2, 0.9 channel height)]."""
+        if p["tailwater"] != "toe":
+            return None
+        derived = geometry.parameters["derived"]
+        toe = next(q for q in geometry.probes if q.name == "toe")
+        d1, d2 = self.flow(p)[0], self.tailwater(p)
+        return ToeController(toe.stations(), [f"toe:{i}" for i in range(toe.n)],
+                             0.5 * (d1 + d2), p["toe_distance"],
+                             d2, d1, (max(0.5 * d2, 1.5 * d1), min(1.5 * d2, 0.9 * derived["channel_height"])))
 
     def end_time(self, p):
         return p["end_time"]
@@ -294,6 +310,10 @@ class HydraulicJump(Scene):
         out["toe_mean"] = Metric.against("toe_mean", stats.mean, xt, "m", TOE_TOLERANCE, relative=True)
         out["toe_std"] = Metric("toe_std", stats.std, None, None, "m")
         out["toe_drift"] = Metric("toe_drift", stats.drift, None, None, "m/s")
+        if OUTLET_LEVEL in series.columns:  # tailwater=toe: the level the toe's place took
+            level = flow_rate_mean(t, series.columns[OUTLET_LEVEL], t0)
+            out["tailwater_level"] = Metric.against("tailwater_level", level, c.d2 if c else
+                                                    self.belanger(p), "m", None, relative=True)
         end = roller_end(x, mean_profile, stats.mean, d2m)
         try:
             lr_ref = float(hager_roller_length(d1m, fr1))

@@ -1,0 +1,106 @@
+"""The tailwater set to place the jump's toe, as the flume's operator set it.
+
+Chachereau & Chanson (2011) placed the toe 1.5 m downstream of the gate by adjusting
+the tailwater gate at the flume's end; the measured d2 is what that took. A model held
+at the measured d2 leaves the toe wherever its own jet decay puts it, so toe and d2
+cannot both be compared. `ToeController` does what the operator did: it moves the
+level the outlet holds (`geometry.control.OUTLET_LEVEL`) until the toe sits at its
+target, and the d2 the model then needs is its result.
+
+Control law (a PI controller on the filtered toe position, actuated every `interval`):
+
+    e = x_f - x_target,   L = L0 + K_p (e + (1 / T_i) sum e interval),   L in [L_lo, L_hi]
+
+x_f: the toe (`benchmarks.metrics.toe_position` on one sample of the toe profile, the
+same definition as the metrics) low-pass filtered over `filter_time`; positive e (toe
+downstream of its target) raises the tailwater. The gain comes from the moving jump:
+a jump whose tailwater is dL above its conjugate depth runs upstream at w with
+Fr1 + w / sqrt(g d1) the Froude number that conjugates d2 + dL, and d2 / d1 ~ sqrt(2)
+Fr1 (Fr1 >> 1; Chanson 2004, eq. 4.4) gives w ~ sqrt(g / (2 d1)) dL. K_p = sqrt(2 d1 /
+g) / tau_p then moves the toe back over tau_p (4 s); the integral (T_i = 3 tau_p)
+finds the level the target needs, with a damping ratio of about 0.9 for that plant; the
+choice kept the late toe mean within 4 % of its target on a model plant with a 1.5 s
+wave delay whose gain was half or twice the estimate (tests/test_toe_control.py). The
+integral stops accumulating while the level is clamped (anti-windup). Before `start`
+(the jump still forming) the level stays at L0.
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+
+from benchmarks.metrics import toe_position
+from geometry.control import OUTLET_LEVEL
+
+G = 9.81
+TAU_P = 4.0  # s: the proportional action moves the toe back over this time
+INTEGRAL_TIMES = 3.0  # T_i = INTEGRAL_TIMES tau_p
+FILTER_TIME = 0.5  # s: the toe's low-pass filter (its std is about 0.1 m at 1-2 Hz)
+INTERVAL = 0.5  # s between level changes (interFoam restarts this often)
+START = 2.0  # s: the level stays at L0 while the jump forms
+
+
+class ToeController:
+    """A `geometry.control.BoundaryControl` that places the toe at `target` [m] by the
+    outlet level (module docstring). `stations` [m]: x of the toe profile's columns
+    `columns`; `threshold` [m]: the depth that marks the toe ((d1 + d2) / 2, the
+    metrics'); `level0` [m]: the level at t = 0; `d1` [m]: the supercritical depth the
+    gain is made for; `bounds`: (lowest, highest) level allowed."""
+
+    def __init__(self, stations, columns, threshold: float, target: float, level0: float,
+                 d1: float, bounds: tuple[float, float], *, tau_p: float = TAU_P,
+                 integral_time: float | None = None, filter_time: float = FILTER_TIME,
+                 interval: float = INTERVAL, start: float = START):
+        self.stations = np.asarray(stations, float)
+        self.columns = tuple(columns)
+        if self.stations.size != len(self.columns) or self.stations.size < 2:
+            raise ValueError(f"toe control: {self.stations.size} stations for "
+                             f"{len(self.columns)} columns (>= 2 each, as many)")
+        self.threshold, self.target = float(threshold), float(target)
+        self.level0, self.bounds = float(level0), (float(bounds[0]), float(bounds[1]))
+        if not self.bounds[0] <= self.level0 <= self.bounds[1]:
+            raise ValueError(f"toe control: level0={level0:g} m outside the bounds {bounds}")
+        self.gain = math.sqrt(2.0 * d1 / G) / tau_p
+        self.integral_time = INTEGRAL_TIMES * tau_p if integral_time is None else integral_time
+        self.filter_time, self.interval, self.start = filter_time, interval, start
+        self.initial = {OUTLET_LEVEL: self.level0}
+        self.level = self.level0
+        self._x = math.nan  # filtered toe
+        self._t = math.nan  # last sample time
+        self._sum = 0.0  # sum of e * interval
+        self._next = start
+        self.t, self.toe, self.toe_filtered, self.levels = [], [], [], []
+
+    def __call__(self, t: float, values: Mapping[str, float]) -> Mapping[str, float] | None:
+        depth = np.array([values[c] for c in self.columns], float)[None, :]
+        x = float(toe_position(self.stations, depth, self.threshold)[0])
+        if math.isfinite(x):
+            if not math.isfinite(self._x):
+                self._x = x
+            else:
+                dt = max(t - self._t, 0.0)
+                self._x += (x - self._x) * dt / (self.filter_time + dt)
+        self._t = t
+        changed = None
+        if t >= self._next - 1e-9 and math.isfinite(self._x):
+            self._next += self.interval * max(1, math.floor((t - self._next) / self.interval + 1e-9) + 1)
+            e = self._x - self.target
+            total = self._sum + e * self.interval
+            level = self.level0 + self.gain * (e + total / self.integral_time)
+            clamped = min(max(level, self.bounds[0]), self.bounds[1])
+            if clamped == level:
+                self._sum = total  # anti-windup: no accumulation against a bound
+            self.level = clamped
+            changed = {OUTLET_LEVEL: self.level}
+        self.t.append(t)
+        self.toe.append(x)
+        self.toe_filtered.append(self._x)
+        self.levels.append(self.level)
+        return changed
+
+    def history(self) -> dict[str, np.ndarray]:
+        """Per output: time, the toe it saw, the filtered toe and the level held after it."""
+        return {"t": np.array(self.t), "toe": np.array(self.toe),
+                "toe_filtered": np.array(self.toe_filtered), OUTLET_LEVEL: np.array(self.levels)}
