@@ -54,6 +54,7 @@ def run(spec: RunSpec, out_dir: Path, *, progress: bool = True, resume: bool = F
     out = check_writable(out_dir).resolve()
     started = now()
     scene = spec.scene
+    check_control_options(spec)
     if spec.solver == "sph":
         config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
         geometry = _geometry(spec, out)
@@ -97,6 +98,22 @@ def _geometry(spec: RunSpec, out: Path):
         raise
     except ValueError as err:
         raise SceneError(str(err)) from None
+
+
+def check_control_options(spec: RunSpec) -> None:
+    """SceneError (before any geometry, compilation or meshing) for the solver options a
+    boundary control rules out: SPH in 3D (a moving outlet level is 2D only,
+    `sph.held_level`), interFoam decomposed (a controlled run restarts serially,
+    `foam_cases.controlled`)."""
+    if not spec.scene.has_control(spec.params):
+        return
+    o = spec.solver_options
+    if spec.solver == "sph" and o.get("width3d", 0.0):
+        raise SceneError(f"--set width3d={o['width3d']!r} is not allowed with this scene's boundary "
+                         "control (a moving outlet level is 2D only): 0")
+    if spec.solver == "openfoam" and o.get("n_procs", 1) != 1:
+        raise SceneError(f"--set n_procs={o['n_procs']} is not allowed with this scene's boundary "
+                         "control (interFoam restarts serially between its actions): 1")
 
 
 def _control(spec: RunSpec, geometry, out: Path):
@@ -163,9 +180,6 @@ def _run_openfoam(spec: RunSpec, geometry, out: Path, progress: bool, control=No
     from foam_cases.mesh import bands_record  # noqa: PLC0415
 
     o = spec.solver_options
-    if control is not None and o["n_procs"] != 1:
-        raise SceneError(f"--set n_procs={o['n_procs']} is not allowed with this scene's boundary "
-                         "control: 1 (a controlled interFoam run restarts serially)")
     bands = foam_bands(spec.scene.mesh_bands(spec.params), o)
     res = run_case(geometry, cell_size=spec.dp * o.get("cell_factor", 1.0), end_time=spec.end_time,
                    output_interval=spec.output_interval, out_dir=out, n_procs=o["n_procs"],

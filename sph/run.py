@@ -45,7 +45,7 @@ from sph.initial import hydrostatic_initial_density
 from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
 from sph.held_level import check_held_outlets, set_held_level
-from sph.open_boundary_specs import (FAR, Inlet, Outlet, buffer_floor, buffer_particles,
+from sph.open_boundary_specs import (FAR, N_COLUMNS, Inlet, Outlet, buffer_floor, buffer_particles,
                                      from_geometry, spec_arrays)
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
@@ -194,7 +194,7 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
     open_specs = _open_specs(geometry, config, options, particles.origin)
     if options.control is not None:  # bad input fails here, before any compilation
         check_control(options.control, options.output_interval)
-        check_held_outlets(config, open_specs[1] if open_specs is not None else np.zeros((0, 14)),
+        check_held_outlets(config, open_specs[1] if open_specs is not None else np.zeros((0, N_COLUMNS)),
                            options.control.initial.get(OUTLET_LEVEL))
     if open_specs is not None:
         bpos, bvel, brho, bkind = buffer_particles(config, open_specs[0], particles.origin, config.dp,

@@ -94,6 +94,11 @@ RANGES = [
     (["dam-break", "--solver", "openfoam", "--set", "cell_factor=100"], "cell_factor='100'"),
     (["hydraulic-jump", "--solver", "openfoam", "--set", "no_slip=false", "--set",
       "turbulence=kOmegaSST"], "no_slip=False is not allowed: only true with turbulence='kOmegaSST'"),
+    (["hydraulic-jump", "--set", "tailwater=sluice"], "tailwater='sluice'"),
+    (["hydraulic-jump", "--solver", "openfoam", "--set", "tailwater=toe", "--set", "n_procs=2"],
+     "n_procs=2 is not allowed with this scene's boundary control"),
+    (["hydraulic-jump", "--set", "tailwater=toe", "--set", "width3d=0.1"],
+     "width3d=0.1 is not allowed with this scene's boundary control"),
 ]
 
 

@@ -110,7 +110,8 @@ def test_a_controlled_run_restarts_at_the_control_times_with_the_new_level(openf
     p1 = face_list(read_foam_file(case / "0.3" / "p_rgh")["boundaryField"]["outlet"]["p"])
     s = CaseSettings(end_time=0.3, output_interval=0.05)
     rise = (s.rho_water - s.rho_air) * s.gravity * 0.1 * CASE5.d2
-    wet = np.asarray(read_foam_file(case / "0" / "alpha.water")["boundaryField"]["outlet"]["inletValue"]) == 1.0
+    alpha0 = read_foam_file(case / "0" / "alpha.water")["boundaryField"]["outlet"]
+    wet = np.asarray(alpha0["inletValue"]) == 1.0
     assert wet.sum() > 3
     np.testing.assert_allclose(p1[wet] - p0[wet], rise, rtol=1e-9)
     assert res.n_steps > 0 and res.series_path is not None

@@ -102,6 +102,16 @@ def test_tank_matrices_pair_the_solvers_on_the_same_work():
         pairs.setdefault(r.preset, {})[r.solver] = (round(spec.dp, 6), spec.params["end_time"],
                                                     spec.params["window"])
     assert pairs and all(p["sph"] == p["openfoam"] for p in pairs.values())
+    toe = load("jump-toe")  # the tailwater placing the toe: both solvers on the same specs
+    pairs = {}
+    for r in toe.runs:
+        spec = spec_of(r)
+        assert spec.params["tailwater"] == "toe" and r.case_variant == f"toe-{spec.params['layout']}"
+        if spec.params["layout"] == "tank":
+            assert spec.params["tank_feed"] == "flow"
+        pairs.setdefault((r.preset, spec.params["layout"]), {})[r.solver] = (
+            round(spec.dp, 6), spec.params["end_time"], spec.params["window"])
+    assert len(pairs) == 4 and all(p["sph"] == p["openfoam"] for p in pairs.values())
 
 
 def test_bad_matrix_entries_name_the_field(tmp_path):

@@ -11,7 +11,7 @@ from geometry.control import OUTLET_LEVEL
 from sph.config import SolverConfig
 from sph.held_level import check_held_outlets, set_held_level
 from sph.neighbours import make_grid
-from sph.open_boundary_specs import (DEPTH, MEAN, OUTLET, SURFACE, OpenBoundaryError, Outlet,
+from sph.open_boundary_specs import (DEPTH, MEAN, N_COLUMNS, OUTLET, SURFACE, OpenBoundaryError, Outlet,
                                      buffer_particles, hydrostatic_rho, spec_arrays)
 from sph.particles import allocate_state
 
@@ -79,7 +79,7 @@ def test_bad_levels_and_runs_are_refused_naming_the_field():
     with pytest.raises(OpenBoundaryError, match="control initial outlet_level=0.3 is not allowed"):
         check_held_outlets(config, state["outlets"], 0.3)
     with pytest.raises(OpenBoundaryError, match="needs an outlet that holds a level"):
-        check_held_outlets(config, np.zeros((0, 14)), None)
+        check_held_outlets(config, np.zeros((0, N_COLUMNS)), None)
 
 
 # ------------------------------------------------------------ a run with a moved level

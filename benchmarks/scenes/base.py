@@ -84,6 +84,11 @@ class Scene(ABC):
         times the cell size."""
         return None, None
 
+    def has_control(self, p: dict[str, Any]) -> bool:
+        """Whether these parameters run a boundary control (`control`); known before the
+        geometry is built, so the solver options it rules out fail first."""
+        return False
+
     def control(self, p: dict[str, Any], geometry: SceneGeometry):
         """A boundary control both solvers run (`geometry.control`), or None (default):
         e.g. the jump's tailwater moved to place its toe (`benchmarks.toe_control`)."""

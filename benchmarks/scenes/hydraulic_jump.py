@@ -4,7 +4,10 @@ Any of the ten experimental cases (preset ``case-N``: Q, d1 and the measured d2 
 benchmarks.analytic.CHACHEREAU_CHANSON_CASES), or any Fr1 in 2-10 (``case=0`` with
 ``fr1`` and ``d1``). Geometry: geometry.hydraulic_jump; layout ``inflow`` or ``tank``
 (a tank behind the 0.036 m gate); the tailwater is held by an outlet at a prescribed
-level or by a broad-crested weir.
+level or by a broad-crested weir, or (``tailwater=toe``) by an outlet whose level a
+controller moves until the toe sits at toe_distance, as the flume's operator set the
+tailwater gate (`benchmarks.toe_control`; both solvers run it, `geometry.control`): the
+d2 the model needs for the flume's toe is then its result.
 
 What is prescribed, and what is predicted (nothing is calibrated). The flume's gate has
 a rounded lip (Chachereau & Chanson 2011), so its jet leaves at about the opening a =
@@ -52,6 +55,8 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   d2, reported -- a d2 that is low only because the jet under the tailwater has not
   spread yet shows as beta_d2 > 1 with d2_recovered near the experiment;
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
+  with ``tailwater=toe`` also ``tailwater_level``, the window's mean of the level the
+  controller held, against the experiment's d2 (Bélanger's for case = 0), reported;
 * ``roller_length`` against Hager's correlation, reported; ``quasi_steady_time``: when
   the toe settled within 5 % of the toe distance of its final mean, reported;
 * ``eta_max``: the largest free-surface fluctuation eta'/d1 (standard deviation of the
@@ -242,18 +247,22 @@ class HydraulicJump(Scene):
             width=c.width if c else None,
             profile_stations=PROFILE_STATIONS, out_dir=out_dir)
 
+    def has_control(self, p):
+        return p["tailwater"] == "toe"
+
     def control(self, p, geometry):
         """``tailwater=toe``: the `ToeController` that moves the outlet level to keep the
         toe (the metrics' `toe_position` on the toe profile) at toe_distance, from the
         held d2, within [max(d2 / 2, 1.5 d1), min(1.5 d2, 0.9 channel height)]."""
-        if p["tailwater"] != "toe":
+        if not self.has_control(p):
             return None
         derived = geometry.parameters["derived"]
         toe = next(q for q in geometry.probes if q.name == "toe")
         d1, d2 = self.flow(p)[0], self.tailwater(p)
         return ToeController(toe.stations(), [f"toe:{i}" for i in range(toe.n)],
                              0.5 * (d1 + d2), p["toe_distance"],
-                             d2, d1, (max(0.5 * d2, 1.5 * d1), min(1.5 * d2, 0.9 * derived["channel_height"])))
+                             d2, d1, (max(0.5 * d2, 1.5 * d1),
+                                      min(1.5 * d2, 0.9 * derived["channel_height"])))
 
     def end_time(self, p):
         return p["end_time"]
