@@ -51,27 +51,19 @@ def set_held_level(state, n: int, config: SolverConfig, origin, level: float) ->
     for s in outlets:
         if s[LEVEL_MODE] != HELD or level == s[SURFACE]:
             continue
-        p0, t, m = s[[P0X, P0Z]], s[[TX, TZ]], s[[NX, NZ]]  # m: out of the fluid
         foot = min(s[P0Z], s[P0Z] + s[LENGTH] * s[TZ])
         if not level > foot + dp:
             raise OpenBoundaryError(f"outlet level={level:g} m is not allowed: above the "
                                     f"outlet's foot + dp = {foot + dp:g} m")
-        pos, kind = state["pos"], state["kind"]
-        rel = pos[:, :n] - p0[:, None]
-        along, behind = t @ rel, m @ rel
-        band = ((kind[:n] == OUTLET) & (along > -dp) & (along < s[LENGTH] + dp)
-                & (behind > -dp) & (behind <= s[DEPTH] + 2.0 * dp))
+        pos = state["pos"]
+        band = _band(state, n, s, dp)
         gone = np.flatnonzero(band & (pos[1, :n] >= level))
         pos[:, gone] = FAR
         state["vel"][:, gone] = 0.0
         state["ob_count"][2] += gone.size  # removed
         if level > s[SURFACE]:
             n = _add_rows(state, n, config, origin, s, s[SURFACE], level)
-            rel = state["pos"][:, :n] - p0[:, None]
-            along, behind = t @ rel, m @ rel
-            kind = state["kind"]
-            band = ((kind[:n] == OUTLET) & (along > -dp) & (along < s[LENGTH] + dp)
-                    & (behind > -dp) & (behind <= s[DEPTH] + 2.0 * dp))
+            band = _band(state, n, s, dp)
         keep = np.flatnonzero(band & (state["pos"][1, :n] < level))
         rho = hydrostatic_rho(config, level - state["pos"][1, keep])
         state["rho"][keep] = rho
@@ -80,6 +72,16 @@ def set_held_level(state, n: int, config: SolverConfig, origin, level: float) ->
             s[MEAN] *= (s[SURFACE] - foot) / (level - foot)
         s[SURFACE] = level
     return n
+
+
+def _band(state, n: int, s, dp: float) -> np.ndarray:
+    """Mask of the first n particles that are outlet particles in the band of spec row
+    `s` (a spacing of slack along the segment and a drifted particle's two behind it)."""
+    p0, t, m = s[[P0X, P0Z]], s[[TX, TZ]], s[[NX, NZ]]  # m: out of the fluid
+    rel = state["pos"][:, :n] - p0[:, None]
+    along, behind = t @ rel, m @ rel
+    return ((state["kind"][:n] == OUTLET) & (along > -dp) & (along < s[LENGTH] + dp)
+            & (behind > -dp) & (behind <= s[DEPTH] + 2.0 * dp))
 
 
 def _add_rows(state, n: int, config: SolverConfig, origin, s, z_from: float, z_to: float) -> int:
