@@ -16,7 +16,13 @@ whose density leaves its bounds), counts them (``removed_through_wall``) and boo
 mass as lost in the mass balance, so the loss is reported, not hidden.
 
 `Health` carries the monitors' values and, when unhealthy, a sentence that says what,
-where (particle index and position) and when.
+where (particle index and position) and when. A density failure also says whether the
+particle sits in a clump (fluid particles closer than CLUMP_DISTANCE dp to it: pairs
+that close have lost the kernel's repulsion, the tensile instability of SPH, Swegle et
+al. 1995) and whether it is next to an open boundary: there the cause is the particles'
+arrangement, not the sound speed (the case-5 DBC tank run of 2026-12-23: 18 particles
+within 0.5 mm at the held outlet's foot, stretched where the tailwater column ran ahead
+of the water).
 """
 from __future__ import annotations
 
@@ -25,6 +31,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from geometry.particles import points_in_polygon
+
+
+CLUMP_DISTANCE = 0.3  # [dp] fluid particles closer than this form a clump
 
 
 @dataclass
@@ -59,10 +68,15 @@ class HealthCheck:
     """Evaluates `Health` on a state; built once per run from the scene geometry."""
 
     def __init__(self, *, rho0: float, max_density_deviation: float, container,
-                 wall_lines, open_lines, width: float = 0.0):
+                 wall_lines, open_lines, width: float = 0.0, dp: float = 0.0,
+                 boundary_lines=()):
         """`width` > 0: a 3D slice 0 <= y <= width between side walls (positions x, y, z);
-        fluid beyond either side wall counts as through the wall too."""
+        fluid beyond either side wall counts as through the wall too. `dp` > 0: a density
+        failure looks for a clump around the particle; `boundary_lines`: the inlet and
+        outlet segments, named in the cause when the particle is within 3 dp of one."""
         self.width = float(width)
+        self.dp = float(dp)
+        self.boundary_segs = _segments(boundary_lines)
         self.rho0 = rho0
         self.limit = max_density_deviation
         self.container = np.asarray(container, dtype=float) if container is not None else None
@@ -91,10 +105,29 @@ class HealthCheck:
             i = int(np.nonzero(fluid)[0][int(np.argmax(dev))])
             health.ok = False
             health.cause = (f"density deviation {max_dev:.4g} exceeds the limit {self.limit:.4g} "
-                            f"at t = {t:.6g} s, particle {i} at {self._fmt(pos[:, i])}: the flow "
-                            "is too compressible (raise c0 or lower the time step)")
+                            f"at t = {t:.6g} s, particle {i} at {self._fmt(pos[:, i])}: "
+                            + self._density_diagnosis(pos, fluid, i))
             health.where = {"particle": i, "position": pos[:, i].tolist()}
         return health
+
+    def _density_diagnosis(self, pos: np.ndarray, fluid: np.ndarray, i: int) -> str:
+        """The likely cause of particle i's density failure, in words."""
+        near_boundary = ""
+        if self.dp > 0.0 and self.boundary_segs.shape[0]:
+            d = _distance_to_segments(pos[[0, -1], i][None, :], self.boundary_segs)[0]
+            if d < 3.0 * self.dp:
+                near_boundary = f", {d / self.dp:.1f} dp from an inlet or outlet segment"
+        if self.dp > 0.0:
+            others = np.nonzero(fluid)[0]
+            others = others[others != i]
+            r = np.sqrt(np.sum((pos[:, others] - pos[:, i : i + 1]) ** 2, axis=0))
+            k = int(np.sum(r < CLUMP_DISTANCE * self.dp))
+            if k:
+                return (f"it sits in a clump of {k + 1} fluid particles within "
+                        f"{CLUMP_DISTANCE:g} dp{near_boundary} (the tensile instability: "
+                        "particles drawn together under negative pressure, where the "
+                        "flow is stretched)")
+        return f"the flow is too compressible{near_boundary} (raise c0 or lower the time step)"
 
     def _behind_walls(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(indices, depth) of the positions (rows x[, y], z) behind a wall: outside the

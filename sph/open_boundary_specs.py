@@ -217,7 +217,13 @@ def buffer_floor(specs, origin, dp: float, wall_layers: int, touches_wall) -> np
         foot, down = (p0, -t) if p0[1] <= p1[1] else (p1, t)
         if not touches_wall(foot):
             continue
-        behind_dir = -n if s[LEVEL_MODE] >= 0 else n
+        # against n, which points into the fluid at an inlet but out of it at an outlet: an
+        # outlet's points land on its bed's own lattice points, which `sph.run` drops, so a
+        # held column gets no floor. (A floor behind the outlet, tried on the case-5 DBC
+        # tank run on 2026-12-23 with the held level's hydrostatic density, drew the fluid
+        # at the column's foot down into the corner, 0.992 rho0 at 0.1 s, and cut the time
+        # step at 0.15 s from 7.9e-5 s to 1.2e-5 s.)
+        behind_dir = -n
         corners = np.array([foot, foot + wall_layers * dp * down, foot + (s[DEPTH] + dp) * behind_dir,
                             foot + wall_layers * dp * down + (s[DEPTH] + dp) * behind_dir])
         x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)

@@ -243,7 +243,8 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
         wall_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.WALL)],
         open_lines=[b.points for b in geometry.boundaries_of(
             BoundaryKind.ATMOSPHERE, BoundaryKind.INLET, BoundaryKind.OUTLET)],
-        width=config.width,
+        width=config.width, dp=config.dp,
+        boundary_lines=[b.points for b in geometry.boundaries_of(BoundaryKind.INLET, BoundaryKind.OUTLET)],
     )
     frames = FrameWriter(out / "vtk")
     meta = {"solver": "sph", "scene": geometry.scene, "dp": config.dp,

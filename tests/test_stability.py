@@ -164,3 +164,30 @@ def test_fluid_trapped_in_a_wall_is_found_by_its_depth_behind_the_wall():
     assert check.trapped(s, 6, depth=0.01).tolist() == [2, 3]
     assert check.trapped(s, 6, depth=0.0).size == 0  # 0: the removal is off
     assert check._through_wall(pts[:, kind == 0]).tolist() == [1, 2, 3]  # counted, all of them
+
+
+@pytest.mark.parametrize("clumped, near_outlet", [(True, True), (False, False)])
+def test_density_failure_names_a_clump_and_the_outlet_beside_it(clumped, near_outlet):
+    """A fluid particle over the density limit: when other fluid particles sit within 0.3
+    dp of it the cause names the clump (the tensile instability), and the outlet segment
+    within 3 dp; a lone compressed particle away from any open boundary keeps the
+    compressibility advice."""
+    from sph.diagnostics import HealthCheck
+
+    dp = 0.01
+    container = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    outlet = np.array([[1.0, 0.0], [1.0, 0.5]])
+    check = HealthCheck(rho0=RHO0, max_density_deviation=0.1, container=container,
+                        wall_lines=TANK, open_lines=[outlet], dp=dp, boundary_lines=[outlet])
+    x0 = 0.99 if near_outlet else 0.5
+    pts = [[x0, 0.1], [x0 + 0.001, 0.1], [x0, 0.102], [0.3, 0.3]] if clumped else \
+          [[x0, 0.1], [x0 + dp, 0.1], [x0, 0.1 + dp], [0.3, 0.3]]
+    n = len(pts)
+    s = _State(pos=np.array(pts, float).T, vel=np.zeros((2, n)), rho=np.full(n, RHO0),
+               kind=np.zeros(n, np.int8))
+    s["rho"][0] = 1.12 * RHO0
+    h = check(1.0, s, n, n)
+    assert not h.ok and "particle 0" in h.cause
+    assert ("clump of 3 fluid particles" in h.cause) is clumped
+    assert ("from an inlet or outlet segment" in h.cause) is near_outlet
+    assert ("too compressible" in h.cause) is not clumped
