@@ -18,7 +18,9 @@ What "stale" means. A run's summary depends on two stamp files in ``DIR/.make/``
   scenes, run, metrics, references and their data, summary, and pyproject.toml, which
   pins numpy, numba, gmsh, ...; for OpenFOAM also the installed OpenFOAM version). The
   file lists each file's own hash, so a diff of two stamps says why a run went stale.
-  Not in it: the command-line parsing (its output is the resolved spec above), the
+  A run with a boundary control (the jump's tailwater set to place its toe) also
+  records the hash of the controller's code (`CONTROL_SOURCES`) in its spec, so a
+  changed controller reruns those runs and no other. Not in it: the command-line parsing (its output is the resolved spec above), the
   matrix and report code, tests.
 
 The generator rewrites a stamp only when its content changes, so make's time-stamp
@@ -60,6 +62,9 @@ _COMMON = ("geometry/**/*.py", "benchmarks/scenes/**/*.py", "benchmarks/run.py",
            "benchmarks/metrics.py", "benchmarks/analytic.py", "benchmarks/references.py",
            "benchmarks/reference/**/*", "benchmarks/summary.py", "pyproject.toml")
 SOURCES = {"sph": _COMMON + ("sph/**/*.py",), "openfoam": _COMMON + ("foam_cases/**/*.py",)}
+# a run with a boundary control (`Scene.has_control`) also depends on the control's code;
+# its hash goes into that run's spec only, so a changed controller reruns just those runs
+CONTROL_SOURCES = ("benchmarks/toe_control.py",)
 _SAFE_PATH = re.compile(r"^[A-Za-z0-9_./+-]+$")
 
 
@@ -83,6 +88,11 @@ def source_stamp(solver: str, root: Path = ROOT) -> str:
         lines.append(f"openfoam {openfoam_version() or 'not installed'}")
     total = hashlib.sha256("\n".join(lines).encode()).hexdigest()
     return "\n".join([f"total {total}"] + lines) + "\n"
+
+
+def control_stamp(root: Path = ROOT) -> dict[str, str]:
+    """SHA-256 of each of `CONTROL_SOURCES` (what a controlled run's spec records)."""
+    return {rel: hashlib.sha256((root / rel).read_bytes()).hexdigest() for rel in CONTROL_SOURCES}
 
 
 def stamp_diff(old: str, new: str) -> list[str]:
@@ -133,8 +143,11 @@ def generate(matrix: Matrix, out: Path, *, spillbench: str | None = None,
         new = source_stamp(solver, root)
         if write_if_changed(path, new) and old is not None:
             print(f"{path.name} changed ({', '.join(stamp_diff(old, new))}): the {solver} runs are stale")
+    control = control_stamp(root)
     for r, spec in specs:
         body = {"id": r.id, "command": ["spillbench", *r.cli_args()], "spec": spec.record()}
+        if spec.scene.has_control(spec.params):
+            body["control_sources"] = control
         write_if_changed(mk / f"{r.id}.spec", json.dumps(body, indent=2, sort_keys=True, default=str) + "\n")
     listing = {"name": matrix.name, "path": str(matrix.path),
                "runs": [{"id": r.id, "scene": r.scene, "preset": r.preset, "solver": r.solver, "tag": r.tag,

@@ -13,16 +13,33 @@ Control law (a PI controller on the filtered toe position, actuated every `inter
 
 x_f: the toe (`benchmarks.metrics.toe_position` on one sample of the toe profile, the
 same definition as the metrics) low-pass filtered over `filter_time`; positive e (toe
-downstream of its target) raises the tailwater. The gain comes from the moving jump:
-a jump whose tailwater is dL above its conjugate depth runs upstream at w with
-Fr1 + w / sqrt(g d1) the Froude number that conjugates d2 + dL, and d2 / d1 ~ sqrt(2)
-Fr1 (Fr1 >> 1; Chanson 2004, eq. 4.4) gives w ~ sqrt(g / (2 d1)) dL. K_p = sqrt(2 d1 /
-g) / tau_p then moves the toe back over tau_p (4 s); the integral (T_i = 3 tau_p)
-finds the level the target needs, with a damping ratio of about 0.9 for that plant; the
-choice kept the late toe mean within 4 % of its target on a model plant with a 1.5 s
-wave delay whose gain was half or twice the estimate (tests/test_toe_control.py). The
-integral stops accumulating while the level is clamped (anti-windup). Before `start`
-(the jump still forming) the level stays at L0.
+downstream of its target) raises the tailwater.
+
+The plant. A jump whose tailwater is dL above its conjugate depth runs upstream at w
+with Fr1 + w / sqrt(g d1) the Froude number that conjugates d2 + dL, and d2 / d1 ~
+sqrt(2) Fr1 (Fr1 >> 1; Chanson 2004, eq. 4.4) gives w ~ k' dL, k' = sqrt(g / (2 d1)):
+an integrating process, the toe's speed proportional to the level error, seen after a
+dead time theta -- the level's long wave travelling from the outlet up to the toe,
+(x_out - x_target) / (sqrt(g d2) - q / d2) (`wave_delay`), plus the filter's lag and half
+an actuation interval:
+
+    theta = wave_delay + filter_time + interval / 2.
+
+The tuning is Skogestad's SIMC rule for an integrating process with dead time
+(Skogestad 2003, J. Process Control 13, 291-309, eq. 27) with the closed-loop time
+tau_c = theta (its choice for robustness):
+
+    K_p = 1 / (k' (tau_c + theta)),   T_i = 4 (tau_c + theta).
+
+Measured on the four case-5 runs of 2026-12-23 (20 s, the level moved every 0.5 s, the
+toe speed against the level fitted with a dead time and a lag): k' = 10.8-11.8 1/s in
+SPH (both layouts) and interFoam's tank layout (the estimate: 10.5), 21.5 1/s in
+interFoam's inflow layout, dead time + lag 0.75-2.25 s. The previous tuning (K_p =
+1 / (4 k'), T_i = 12 s) left that last plant a phase margin of 14 deg and a gain margin
+of 1.3: its toe swung by 0.30 m (std) with a 10-12 s period. SIMC with theta = 2.75 s
+(case 5: a 2.0 s wave delay) gives the four fitted plants phase margins of 33-66 deg and
+gain margins of 2.0-7.6. The integral stops accumulating while the level is clamped
+(anti-windup). Before `start` (the jump still forming) the level stays at L0.
 """
 from __future__ import annotations
 
@@ -35,8 +52,7 @@ from benchmarks.metrics import toe_position
 from geometry.control import OUTLET_LEVEL
 
 G = 9.81
-TAU_P = 4.0  # s: the proportional action moves the toe back over this time
-INTEGRAL_TIMES = 3.0  # T_i = INTEGRAL_TIMES tau_p
+SIMC_INTEGRAL = 4.0  # T_i = SIMC_INTEGRAL (tau_c + theta) (Skogestad 2003)
 FILTER_TIME = 0.5  # s: the toe's low-pass filter (its std is about 0.1 m at 1-2 Hz)
 INTERVAL = 0.5  # s between level changes (interFoam restarts this often)
 START = 2.0  # s: the level stays at L0 while the jump forms
@@ -47,11 +63,13 @@ class ToeController:
     outlet level (module docstring). `stations` [m]: x of the toe profile's columns
     `columns`; `threshold` [m]: the depth that marks the toe ((d1 + d2) / 2, the
     metrics'); `level0` [m]: the level at t = 0; `d1` [m]: the supercritical depth the
-    gain is made for; `bounds`: (lowest, highest) level allowed."""
+    gain is made for; `bounds`: (lowest, highest) level allowed; `wave_delay` [s]: the
+    level's travel time from the outlet to the target (`wave_delay`). `tau_c` [s]: the
+    closed-loop time (default: the dead time theta, SIMC's choice)."""
 
     def __init__(self, stations, columns, threshold: float, target: float, level0: float,
-                 d1: float, bounds: tuple[float, float], *, tau_p: float = TAU_P,
-                 integral_time: float | None = None, filter_time: float = FILTER_TIME,
+                 d1: float, bounds: tuple[float, float], *, wave_delay: float,
+                 tau_c: float | None = None, filter_time: float = FILTER_TIME,
                  interval: float = INTERVAL, start: float = START):
         self.stations = np.asarray(stations, float)
         self.columns = tuple(columns)
@@ -62,8 +80,13 @@ class ToeController:
         self.level0, self.bounds = float(level0), (float(bounds[0]), float(bounds[1]))
         if not self.bounds[0] <= self.level0 <= self.bounds[1]:
             raise ValueError(f"toe control: level0={level0:g} m outside the bounds {bounds}")
-        self.gain = math.sqrt(2.0 * d1 / G) / tau_p
-        self.integral_time = INTEGRAL_TIMES * tau_p if integral_time is None else integral_time
+        if not (math.isfinite(wave_delay) and wave_delay >= 0.0):
+            raise ValueError(f"toe control: wave_delay={wave_delay!r} s is not allowed: a finite "
+                             "number >= 0")
+        self.dead_time = wave_delay + filter_time + 0.5 * interval
+        closed = self.dead_time if tau_c is None else float(tau_c)
+        self.gain = math.sqrt(2.0 * d1 / G) / (closed + self.dead_time)  # 1 / (k' (tau_c + theta))
+        self.integral_time = SIMC_INTEGRAL * (closed + self.dead_time)
         self.filter_time, self.interval, self.start = filter_time, interval, start
         self.initial = {OUTLET_LEVEL: self.level0}
         self.level = self.level0
@@ -104,3 +127,14 @@ class ToeController:
         """Per output: time, the toe it saw, the filtered toe and the level held after it."""
         return {"t": np.array(self.t), "toe": np.array(self.toe),
                 "toe_filtered": np.array(self.toe_filtered), OUTLET_LEVEL: np.array(self.levels)}
+
+
+def wave_delay(x_outlet: float, target: float, d2: float, q: float) -> float:
+    """Travel time [s] of the tailwater's long wave from the outlet at x_outlet up to the
+    toe's target: (x_outlet - target) / (sqrt(g d2) - q / d2), the wave's speed against a
+    subcritical flow of depth d2 and unit discharge q (Fr2 < 1)."""
+    speed = math.sqrt(G * d2) - q / d2
+    if not speed > 0.0:
+        raise ValueError(f"toe control: the tailwater d2={d2:g} m with q={q:g} m2/s is "
+                         "supercritical: no wave travels up from the outlet")
+    return max(x_outlet - target, 0.0) / speed

@@ -46,12 +46,23 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
   with the hydrostatic density of that level, so the fluid sees a full tailwater column
   however the flow arrives. They all move out at the velocity of a radiation condition
   (Flather 1976) anchored on the level,
-      u_out = max(u_f + sqrt(g / H) (d - H), 0),
+      u_out = max(u_ext + sqrt(g / H) (d - H), 0),
   u_f and d the mean normal velocity and the depth of the fluid on the line one kernel
-  support upstream (kernel columns, as for a level inlet), H the held
+  support upstream (kernel columns, as for a level inlet), u_ext the slow mean of u_f
+  or q / H where the flow is known (`level_speeds`), H the held
   depth over the segment's foot: the column moves with the fluid (no wall for a surge to
   slam into), faster while the tailwater is above its level and slower below it, so in
-  a steady state d = H. Column particles re-enter the band one band depth back when
+  a steady state d = H. A column faster than the water stretches it (through the
+  continuity equation a speed jump dU at the segment is a tension of order rho0 c0 dU):
+  under a flow far below the one the level was set for (DBC's throttled gate, half of q)
+  the water beside the column clumps after 2.5 s (the tensile instability; measured
+  2026-12-23). The two cures tried, each on the ci runs of the jump (inflow, DBC tank)
+  and the chute, held the tailwater worse: Flather's relation in pressure form (the
+  column moving at u_f with the hydrostatic pressure of z_out + sqrt(H / g) (u_f -
+  u_ext)) drained the inflow jump's tailwater (Q_down +16 %, the toe +20 %) and moved
+  the chute's jump 0.16 m downstream; the column never faster than u_f, the rest of the
+  pull as a lowered pressure level, drowned the chute's jump. Both ran DBC's tank
+  stable to 3 s. Column particles re-enter the band one band depth back when
   they leave it; fluid that crosses the segment is removed. (A column at a prescribed
   u_out = q / H held the jump's tailwater too, but the spillway's first surge slammed
   into it: density deviation 13 % at the outlet's foot at 1.3 s. Measured on case 5: letting

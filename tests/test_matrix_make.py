@@ -13,7 +13,7 @@ import time
 import pytest
 
 from benchmarks.matrix import load, spec_of, write_table
-from benchmarks.matrix_make import (generate, source_stamp, stamp_diff, status, with_foam_procs,
+from benchmarks.matrix_make import (control_stamp, generate, source_stamp, stamp_diff, status, with_foam_procs,
                                     write_if_changed)
 from benchmarks.scenes import SCENES, SceneError
 
@@ -165,6 +165,27 @@ def test_source_stamp_follows_content_not_mtime(tmp_path):
     assert stamp_diff(first, source_stamp("sph", tmp_path)) == ["sph/a.py"]
     stamp = tmp_path / "stamp"
     assert write_if_changed(stamp, "a") and not write_if_changed(stamp, "a") and write_if_changed(stamp, "b")
+
+
+def test_a_changed_controller_reruns_the_controlled_runs_only(tmp_path):
+    """The toe-placing runs record the controller's code hash in their spec; the runs
+    without a control do not, so editing benchmarks/toe_control.py stales only the former."""
+    m = load("jump-toe")
+    controlled = [r for r in m.runs if spec_of(r).scene.has_control(spec_of(r).params)]
+    assert controlled, "the jump-toe matrix runs the toe control"
+    generate(m, tmp_path / "toe")
+    spec = json.loads((tmp_path / "toe" / ".make" / f"{controlled[0].id}.spec").read_text())
+    assert set(spec["control_sources"]) == {"benchmarks/toe_control.py"}
+    ci = load("ci")
+    generate(ci, tmp_path / "ci")
+    for r in ci.runs:  # no control there: nothing to rerun when the controller changes
+        assert "control_sources" not in json.loads((tmp_path / "ci" / ".make" / f"{r.id}.spec").read_text())
+    root = tmp_path / "root"
+    (root / "benchmarks").mkdir(parents=True)
+    (root / "benchmarks" / "toe_control.py").write_text("GAIN = 1\n")
+    first = control_stamp(root)
+    (root / "benchmarks" / "toe_control.py").write_text("GAIN = 2\n")
+    assert control_stamp(root) != first
 
 
 def test_out_path_make_cannot_handle_is_refused(tmp_path):

@@ -80,7 +80,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from benchmarks.toe_control import ToeController
+from benchmarks.toe_control import ToeController, wave_delay
 from geometry.control import OUTLET_LEVEL
 from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, CHANSON_VMAX_DECAY, belanger_d2,
                                  chachereau_strouhal, chanson_vmax_decay, froude,
@@ -258,11 +258,13 @@ class HydraulicJump(Scene):
             return None
         derived = geometry.parameters["derived"]
         toe = next(q for q in geometry.probes if q.name == "toe")
-        d1, d2 = self.flow(p)[0], self.tailwater(p)
+        (d1, _, q), d2 = self.flow(p), self.tailwater(p)
+        delay = wave_delay(derived["channel_length"], p["toe_distance"], d2, q)
         return ToeController(toe.stations(), [f"toe:{i}" for i in range(toe.n)],
                              0.5 * (d1 + d2), p["toe_distance"],
                              d2, d1, (max(0.5 * d2, 1.5 * d1),
-                                      min(1.5 * d2, 0.9 * derived["channel_height"])))
+                                      min(1.5 * d2, 0.9 * derived["channel_height"])),
+                             wave_delay=delay)
 
     def end_time(self, p):
         return p["end_time"]
