@@ -143,10 +143,11 @@ def generate(matrix: Matrix, out: Path, *, spillbench: str | None = None,
         new = source_stamp(solver, root)
         if write_if_changed(path, new) and old is not None:
             print(f"{path.name} changed ({', '.join(stamp_diff(old, new))}): the {solver} runs are stale")
-    control = control_stamp(root)
+    control = None  # read only when a run has a control
     for r, spec in specs:
         body = {"id": r.id, "command": ["spillbench", *r.cli_args()], "spec": spec.record()}
         if spec.scene.has_control(spec.params):
+            control = control or control_stamp(root)
             body["control_sources"] = control
         write_if_changed(mk / f"{r.id}.spec", json.dumps(body, indent=2, sort_keys=True, default=str) + "\n")
     listing = {"name": matrix.name, "path": str(matrix.path),

@@ -26,7 +26,7 @@ an actuation interval:
     theta = wave_delay + filter_time + interval / 2.
 
 The tuning is Skogestad's SIMC rule for an integrating process with dead time
-(Skogestad 2003, J. Process Control 13, 291-309, eq. 27) with the closed-loop time
+(Skogestad 2003, J. Process Control 13, 291-309; the SIMC rules) with the closed-loop time
 tau_c = theta (its choice for robustness):
 
     K_p = 1 / (k' (tau_c + theta)),   T_i = 4 (tau_c + theta).
@@ -38,7 +38,9 @@ interFoam's inflow layout, dead time + lag 0.75-2.25 s. The previous tuning (K_p
 1 / (4 k'), T_i = 12 s) left that last plant a phase margin of 14 deg and a gain margin
 of 1.3: its toe swung by 0.30 m (std) with a 10-12 s period. SIMC with theta = 2.75 s
 (case 5: a 2.0 s wave delay) gives the four fitted plants phase margins of 33-66 deg and
-gain margins of 2.0-7.6. The integral stops accumulating while the level is clamped
+gain margins of 2.0-7.6; interFoam's inflow run under it swung half as far (toe std 0.13
+m over its last 5 s), but one slow cycle took its 20 s (the loop's time is about
+2 theta + T_i). The integral stops accumulating while the level is clamped
 (anti-windup). Before `start` (the jump still forming) the level stays at L0.
 """
 from __future__ import annotations

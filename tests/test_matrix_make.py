@@ -111,7 +111,14 @@ def test_tank_matrices_pair_the_solvers_on_the_same_work():
             assert spec.params["tank_feed"] == "flow"
         pairs.setdefault((r.preset, spec.params["layout"]), {})[r.solver] = (
             round(spec.dp, 6), spec.params["end_time"], spec.params["window"])
-    assert len(pairs) == 4 and all(p["sph"] == p["openfoam"] for p in pairs.values())
+    # both solvers on the same spec, or the missing solver's run listed as planned
+    planned = {(p.preset, p.solver) for p in toe.planned}
+    for (preset, _), p in pairs.items():
+        if len(p) == 2:
+            assert p["sph"] == p["openfoam"], preset
+        else:
+            assert all((preset, s) in planned for s in {"sph", "openfoam"} - set(p)), preset
+    assert sum(len(p) == 2 for p in pairs.values()) == 4
 
 
 def test_bad_matrix_entries_name_the_field(tmp_path):
