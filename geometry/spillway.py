@@ -43,7 +43,9 @@ Probes: FlowSection ``Q_crest`` (x = 0, crest to top), ``Q_toe`` (at the chute t
 ``Q_down`` (one d_tail before the outlet); DepthGauge ``d_toe`` at the toe, ``d2`` at
 min(toe + 6 d_tail, end - d_tail) and ``head`` 3.5 Hd upstream of the crest (3-4 Hd, the
 usual head-measuring section; it reads the depth above the reservoir floor, the head on
-the crest is that minus P); DepthProfile ``toe`` along the basin (toe to outlet).
+the crest is that minus P); DepthProfile ``toe`` along the basin (toe to outlet) and
+``chute`` from the crest section to the toe (stations at the toe profile's spacing; the
+water stored between Q_crest and Q_toe is its integral, the chute's continuity check).
 
 Defaults: q = 0.0496 / 0.77 m^2/s; Hd = (q / C)^(2/3) = 0.0956 m with C = 2.18 m^0.5/s
 (USBR Design of Small Dams, high crest at the design head: C0 = 3.95 ft^0.5/s); He = Hd;
@@ -268,7 +270,10 @@ def build_spillway_chute(*, hd: float = DEFAULT_HD, head: float | None = None,
               DepthGauge(name="d2", x=x_d2, z_bed=0.0, z_top=top),
               DepthGauge(name="head", x=-3.5 * hd, z_bed=zr, z_top=top),
               DepthProfile(name="toe", x0=x_toe, x1=x_end, n=profile_stations, z_bed=0.0,
-                           z_top=top))
+                           z_top=top),
+              DepthProfile(name="chute", x0=0.0, x1=x_toe,
+                           n=max(2, round((profile_stations - 1) * x_toe / (x_end - x_toe)) + 1),
+                           z_bed=0.0, z_top=top))
     params["derived"] = dict(
         head=he, q_rating=q, Q_rating=None if width is None else q * float(width),
         p_over_hd=P / hd, crest_z=zc, reservoir_floor_z=zr, reservoir_level=zl,

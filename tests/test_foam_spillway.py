@@ -271,6 +271,10 @@ def test_spillway_staircase_runs_and_holds_the_head(ci_spillway):
     m = summary["metrics"]
     for k in ("Q_toe", "Q_down"):
         assert m[k]["value"] == pytest.approx(m["Q_crest"]["value"], rel=0.05), (k, m[k])
+    # and continuity down the chute closes within 2 % of q once the water it stores is
+    # counted (the phase flux integrated every step, the storage from the `chute` depth
+    # profile; 2026-12-24: storage +1.75 % of q, balance +0.02 %), as in SPH
+    assert m["chute_balance"]["passed"], (m["chute_balance"], m["chute_storage"])
 
 
 @pytest.mark.openfoam

@@ -1,6 +1,7 @@
 """Spillway-chute metrics (benchmarks.scenes.spillway) on synthetic probe series: the
 crest is rated at the head the run measured, and a jump with no position on the basin
-profile (drowned up the chute, or no toe most of the window) fails instead of matching."""
+profile (drowned up the chute, or no toe most of the window) fails instead of matching;
+the chute's continuity counts the water it stores."""
 from __future__ import annotations
 
 import numpy as np
@@ -21,17 +22,21 @@ def scene_and_params():
     return scene, spec.params, scene._derived(spec.params)
 
 
-def _series(d, *, head_depth, q, toe):
+def _series(d, *, head_depth, q, toe, chute_rise=0.0, q_toe=None):
     """Steady series at flow rate q, head gauge depth head_depth and the toe at x = toe
-    (per sample; NaN: no deep station, the basin all shallow)."""
+    (per sample; NaN: no deep station, the basin all shallow); the chute's depth d1
+    rising at chute_rise m/s over its whole length, q_toe the toe section's flow (q)."""
     t = np.linspace(0.0, 2.0, 41)
     x = np.linspace(d["toe_x"], d["end_x"], N_STATIONS)
     d1, d2 = d["d1_lossless"], d["tail_depth"]
     toe = np.broadcast_to(np.asarray(toe, float), t.shape)
-    cols = {"Q_crest": np.full_like(t, q), "Q_toe": np.full_like(t, q), "Q_down": np.full_like(t, q),
+    cols = {"Q_crest": np.full_like(t, q), "Q_toe": np.full_like(t, q if q_toe is None else q_toe),
+            "Q_down": np.full_like(t, q),
             "d_toe": np.full_like(t, d1), "d2": np.full_like(t, d2), "head": np.full_like(t, head_depth)}
     for k, xk in enumerate(x):
         cols[f"toe:{k}"] = np.where(np.isfinite(toe) & (xk >= np.nan_to_num(toe, nan=np.inf)), d2, d1)
+    for k in range(N_STATIONS):
+        cols[f"chute:{k}"] = d1 + chute_rise * t
     return Series(t, cols)
 
 
@@ -70,3 +75,20 @@ def test_jump_on_the_basin_is_measured(scene_and_params):
     step = (d["end_x"] - d["toe_x"]) / (N_STATIONS - 1)
     assert abs(m["jump_toe"].value - x_toe) <= step
     assert m["jump_toe"].passed
+
+
+@pytest.mark.parametrize("stored, lost, passed", [(0.0, 0.0, True), (0.03, 0.0, True), (0.0, 0.03, False)])
+def test_chute_balance_counts_the_water_the_chute_stores(scene_and_params, stored, lost, passed):
+    """Q_crest - Q_toe = dV/dt: a chute that fills at 3 % of q (its depth rising over its
+    length) passes that much less at the toe and balances; 3 % of q missing at the toe
+    with no storage is water lost, beyond the 2 % tolerance."""
+    scene, p, d = scene_and_params
+    depth = d["reservoir_level"] - d["reservoir_floor_z"]
+    q = d["q_rating"]
+    rise = stored * q / d["toe_x"]  # m/s over the chute's length x_toe
+    m = scene.metrics(p, _series(d, head_depth=depth, q=q, toe=d["toe_x"] + 0.3, chute_rise=rise,
+                                 q_toe=q * (1.0 - stored - lost)), 0.01)
+    scale = q / m["Q_crest"].reference  # the metrics' q is the crest rating at the measured head
+    assert m["chute_storage"].value == pytest.approx(stored * scale, abs=1e-9)
+    assert m["chute_balance"].value == pytest.approx(lost * scale, abs=1e-9)
+    assert m["chute_balance"].passed is passed

@@ -161,13 +161,13 @@ def tank_flows():
 
 
 # The tank layout at ci: 4 particles across the 0.036 m opening; Adami 5 s, the flow over
-# the last 2.5 s, DBC 2.5 s, the last 1 s (benchmarks/matrices/ci.toml says why not 3 s).
-# Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC -42 %; 2026-12-22: Adami
-# -7.3 % and -6.1 % (5 s, last 2.5 s; two machines), DBC -43.8 % and -41.8 % (3 s, last
-# 1.5 s); 2026-12-23: DBC -41.7 % (the 3 s run's last 1.25 s before it failed). The ci
-# tolerance on the Adami flow is 8 %: the gap is 4 particles across, the level inlet holds
-# the tank within +-1 cm (0.377 m), and interFoam on the same geometry passes -7.2 % of q
-# (tests/test_foam_tank.py: the lossless head drives a few per cent more than a real
+# the last 2.5 s, DBC 3 s over the weir, the last 1.5 s (benchmarks/matrices/ci.toml says
+# why not the held outlet). Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC
+# -42 %; 2026-12-22: Adami -7.3 % and -6.1 % (5 s, last 2.5 s; two machines), DBC -43.8 %
+# and -41.8 % (3 s, last 1.5 s, held outlet); 2026-12-24: DBC over the weir -45.0 %. The
+# ci tolerance on the Adami flow is 8 %: the gap is 4 particles across, the level inlet
+# holds the tank within +-1 cm (0.377 m), and interFoam on the same geometry passes -7.2 %
+# of q (tests/test_foam_tank.py: the lossless head drives a few per cent more than a real
 # gate passes at this resolution, whatever the solver).
 TANK_CI_TOLERANCE = 0.08
 

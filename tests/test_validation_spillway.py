@@ -63,15 +63,19 @@ def test_reservoir_level_held_over_the_crest(chute):
 
 
 def test_crest_and_toe_carry_the_same_flow(chute):
-    """Continuity down the chute over the window: no water lost on the way (the chute
-    holds little water, so the storage change is small), within 2 %. The flows are the
-    counted ones (the particles through each section every step, time-integrated), as in
-    the jump's balance (`benchmarks.metrics.balance_flows`): the flows sampled every
-    output interval alias the surface waves -- two runs of this code, 2026-12-21, gave
-    sampled Q_toe / Q_crest +1.8 % and -2.8 %, counted +0.4 % and -1.2 %."""
+    """Continuity down the chute over the window, within 2 % of q (the jump's mass-balance
+    tolerance): Q_crest - Q_toe = dV/dt, the storage from the ``chute`` depth profile
+    between the two sections (`SpillwayChute.chute_balance`). The flows are the counted
+    ones (the particles through each section every step, time-integrated), as in the
+    jump's balance (`benchmarks.metrics.balance_flows`): the flows sampled every output
+    interval alias the surface waves -- two runs of this code, 2026-12-21, gave sampled
+    Q_toe / Q_crest +1.8 % and -2.8 %, counted +0.4 % and -1.2 %. The storage is not
+    negligible: on 2026-12-24 the jump's roller sat over the toe section and the chute
+    stored 2.3 % of q in the window (counted Q_toe / Q_crest -2.5 %; balance -0.05 %)."""
     m = chute["metrics"]
-    q_crest, q_toe = m["Q_crest_count"]["value"], m["Q_toe_count"]["value"]
-    assert abs(q_toe / q_crest - 1.0) <= 0.02, (q_crest, q_toe)
+    print(f"chute: Q_toe / Q_crest counted {m['Q_toe_count']['value'] / m['Q_crest_count']['value'] - 1:+.2%}, "
+          f"storage {m['chute_storage']['value']:+.2%} of q, balance {m['chute_balance']['value']:+.2%}")
+    assert m["chute_balance"]["passed"], m["chute_balance"]
 
 
 @pytest.mark.xfail(strict=True, reason=(

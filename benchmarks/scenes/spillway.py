@@ -16,6 +16,12 @@ Metrics over the last `window` seconds (issue 4):
   within 5 %; ``Q_toe`` and ``Q_down`` against the same rating, reported (they equal
   Q_crest once the flow is steady); ``<section>_count``: the same flows by counting the
   particles through the sections (SPH), reported;
+* ``chute_storage``: the rate of change of the water stored between the crest and toe
+  sections (`storage_rate` over the ``chute`` depth profile) over q, reported;
+  ``chute_balance``: continuity down the chute, (Q_crest - Q_toe - dV/dt) / q with the
+  step-integrated flows where the solver has them (`balance_flows`), within 2 %: the
+  crest's flow reaches the toe, the water the chute stores or releases in the window
+  (the jump's roller climbing onto it and falling back) accounted for;
 * ``d_toe`` (the supercritical depth at the chute toe) against the lossless energy
   balance, reported; ``fr1`` there (> 1);
 * ``d2`` at the basin gauge against d_tail, reported;
@@ -31,7 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.analytic import G, froude
-from benchmarks.metrics import Metric, counted_flows, flow_rate_mean, toe_position, toe_statistics
+from benchmarks.metrics import (Metric, balance_flows, counted_flows, flow_rate_mean, storage_rate,
+                                toe_position, toe_statistics)
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
 from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
@@ -40,6 +47,7 @@ from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFA
 RATING_TOLERANCE = 0.05
 HEAD_TOLERANCE = 0.03  # q ~ He^1.5: 3 % of head is 4.5 % of flow
 JUMP_TOLERANCE = 0.10
+BALANCE_TOLERANCE = 0.02  # as the jump's mass balance
 
 PARAMS = (
     Param("hd", float, round(DEFAULT_HD, 6), "m", "design head Hd of the WES crest", lo=0.01, hi=10.0),
@@ -105,6 +113,21 @@ class SpillwayChute(Scene):
     def output_interval(self, p):
         return 0.05
 
+    @staticmethod
+    def chute_balance(series: Series, d: dict, q: float, t0: float) -> dict[str, Metric]:
+        """``chute_storage`` and ``chute_balance`` of the module docstring: continuity
+        between the crest (x = 0) and the toe sections over [t0, end],
+            Q_crest - Q_toe = dV/dt,   V(t) = integral_0^{x_toe} d(x, t) dx,
+        d the ``chute`` depth profile (the water above each vertical line's foot)."""
+        profile = series.profile("chute")
+        x = np.linspace(0.0, d["toe_x"], profile.shape[1])
+        storage = storage_rate(series.t, x, profile, 0.0, d["toe_x"], t0)
+        flows, _ = balance_flows(series.t, series.columns, ("Q_crest", "Q_toe"), t0)
+        balance = (flows["Q_crest"] - flows["Q_toe"] - storage) / q
+        return {"chute_storage": Metric("chute_storage", storage / q, None, None, "-"),
+                "chute_balance": Metric("chute_balance", balance, 0.0, balance, "-", BALANCE_TOLERANCE,
+                                        bool(abs(balance) <= BALANCE_TOLERANCE))}
+
     def metrics(self, p, series: Series, dp: float) -> dict[str, Metric]:
         d = self._derived(p)
         t = series.t
@@ -121,6 +144,7 @@ class SpillwayChute(Scene):
             qm = q_crest if name == "Q_crest" else flow_rate_mean(t, series.columns[name], t0)
             out[name] = Metric.against(name, qm, q_rating, "m2/s", tol, relative=True)
         out.update(counted_flows(t, series.columns, ("Q_crest", "Q_toe", "Q_down"), q_rating, t0))
+        out.update(self.chute_balance(series, d, q_rating, t0))
         d_toe = float(np.mean(series.columns["d_toe"][late]))
         out["d_toe"] = Metric.against("d_toe", d_toe, d["d1_lossless"], "m", None, relative=True)
         fr1 = float(froude(out["Q_toe"].value / d_toe, d_toe)) if d_toe > 0 else float("nan")
