@@ -35,8 +35,9 @@ def _series(d, *, head_depth, q, toe, chute_rise=0.0, q_toe=None):
             "d_toe": np.full_like(t, d1), "d2": np.full_like(t, d2), "head": np.full_like(t, head_depth)}
     for k, xk in enumerate(x):
         cols[f"toe:{k}"] = np.where(np.isfinite(toe) & (xk >= np.nan_to_num(toe, nan=np.inf)), d2, d1)
-    for k in range(N_STATIONS):
-        cols[f"chute:{k}"] = d1 + chute_rise * t
+    for k, xk in enumerate(np.linspace(0.0, d["toe_x"], N_STATIONS)):  # the chute: deep below the toe too
+        deep = np.isfinite(toe) & (xk >= np.nan_to_num(toe, nan=np.inf))
+        cols[f"chute:{k}"] = np.where(deep, d2, d1) + chute_rise * t
     return Series(t, cols)
 
 
@@ -53,14 +54,14 @@ def test_crest_rated_at_the_measured_head(scene_and_params):
     assert m["Q_crest"].passed  # the approach-velocity head is < 2 % of the flow
 
 
-@pytest.mark.parametrize("toe, why", [("drowned", "deep at the chute toe"),
+@pytest.mark.parametrize("toe, why", [("drowned", "deep at the crest section"),
                                       ("mostly none", "no toe most of the window")])
 def test_jump_without_a_position_on_the_basin_fails(scene_and_params, toe, why):
     scene, p, d = scene_and_params
     depth = d["reservoir_level"] - d["reservoir_floor_z"]
     t = np.linspace(0.0, 2.0, 41)
     if toe == "drowned":
-        x_toe = np.where(np.arange(t.size) % 2 == 0, np.nan, d["toe_x"] - 1.0)  # all deep or none
+        x_toe = np.where(np.arange(t.size) % 2 == 0, np.nan, -1.0)  # all deep, up to the crest, or none
     else:
         x_toe = np.where(np.arange(t.size) % 3 == 0, d["toe_x"] + 0.3, np.nan)
     m = scene.metrics(p, _series(d, head_depth=depth, q=d["q_rating"], toe=x_toe), 0.01)
@@ -92,3 +93,17 @@ def test_chute_balance_counts_the_water_the_chute_stores(scene_and_params, store
     assert m["chute_storage"].value == pytest.approx(stored * scale, abs=1e-9)
     assert m["chute_balance"].value == pytest.approx(lost * scale, abs=1e-9)
     assert m["chute_balance"].passed is passed
+
+
+def test_jump_pushed_up_the_chute_is_measured_there(scene_and_params):
+    """A jump whose roller sits 4 cm up the chute has a position, 4 cm upstream of the
+    momentum balance's (the chute toe): within the 10 % of the basin length, not a
+    failure for being upstream of the basin's first station."""
+    scene, p, d = scene_and_params
+    depth = d["reservoir_level"] - d["reservoir_floor_z"]
+    x_toe = d["toe_x"] - 0.04
+    m = scene.metrics(p, _series(d, head_depth=depth, q=d["q_rating"], toe=x_toe), 0.01)
+    step = d["toe_x"] / (N_STATIONS - 1)
+    assert abs(m["jump_toe"].value - x_toe) <= step
+    assert m["jump_toe"].error == pytest.approx(-0.04 / d["basin_length"], abs=step / d["basin_length"])
+    assert m["jump_toe"].passed

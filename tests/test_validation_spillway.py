@@ -98,5 +98,13 @@ def test_crest_flow_within_3_percent_of_openfoam_on_the_same_geometry(chute, ope
 
 
 def test_jump_on_the_basin_where_the_momentum_balance_puts_it(chute):
+    """Within 10 % of the basin length of the chute toe, either way: the toe is found on
+    the chute and basin profiles end to end. Under Bélanger's tailwater the jump's place
+    is neutral (any excess of tailwater pushes it up the chute), and at ci the crest
+    passes 7-8 % under the rating the tailwater was set for: on 2026-12-24 two runs of
+    the same code (1 and 2 numba threads, round-off apart) put the toe 4.5 mm up the
+    chute (-0.3 % of the basin; deep at the first basin station most of the window, which
+    the basin-only profile counted as drowned, NaN) and 3.2 cm down the basin (+2.4 %)."""
     m = chute["metrics"]["jump_toe"]
-    assert m["passed"], f"jump toe {m['value']} m vs {m['reference']} m ({m['error']:+.2%} of the basin)"
+    err = "no position" if m["error"] is None else f"{m['error']:+.2%} of the basin"
+    assert m["passed"], f"jump toe {m['value']} m vs {m['reference']} m ({err})"

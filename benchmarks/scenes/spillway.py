@@ -25,10 +25,14 @@ Metrics over the last `window` seconds (issue 4):
 * ``d_toe`` (the supercritical depth at the chute toe) against the lossless energy
   balance, reported; ``fr1`` there (> 1);
 * ``d2`` at the basin gauge against d_tail, reported;
-* ``jump_toe``: the jump-toe position along the basin against the momentum balance,
-  which puts it at the chute toe for Bélanger's tailwater; within 10 % of the basin
-  length. A jump that is deep at the first basin station most of the window (drowned,
-  pushed up the chute) has no position on the profile: NaN, failed.
+* ``jump_toe``: the jump-toe position along the chute and the basin (the ``chute`` and
+  ``toe`` depth profiles end to end, x from the crest section) against the momentum
+  balance, which puts it at the chute toe for Bélanger's tailwater; within 10 % of the
+  basin length either way: a jump pushed a few centimetres up the chute (its roller
+  over the toe) is that far from the balance's position, as one swept as far down the
+  basin is. A jump deep at the crest section most of the window (drowned up the whole
+  chute), or with no toe on the profile most of the window, has no position: NaN,
+  failed.
 """
 from __future__ import annotations
 
@@ -114,6 +118,15 @@ class SpillwayChute(Scene):
         return 0.05
 
     @staticmethod
+    def toe_line(series: Series, d: dict) -> tuple[np.ndarray, np.ndarray]:
+        """Stations and depths of the ``chute`` profile (crest section to toe) followed by
+        the ``toe`` profile (toe to outlet), the toe's station once."""
+        chute, basin = series.profile("chute"), series.profile("toe")
+        x = np.concatenate((np.linspace(0.0, d["toe_x"], chute.shape[1])[:-1],
+                            np.linspace(d["toe_x"], d["end_x"], basin.shape[1])))
+        return x, np.hstack((chute[:, :-1], basin))
+
+    @staticmethod
     def chute_balance(series: Series, d: dict, q: float, t0: float) -> dict[str, Metric]:
         """``chute_storage`` and ``chute_balance`` of the module docstring: continuity
         between the crest (x = 0) and the toe sections over [t0, end],
@@ -151,11 +164,10 @@ class SpillwayChute(Scene):
         out["fr1"] = Metric("fr1", fr1, 1.0, fr1 - 1.0, "-", None, bool(fr1 > 1.0))
         d2 = float(np.mean(series.columns["d2"][late]))
         out["d2"] = Metric.against("d2", d2, d["tail_depth"], "m", None, relative=True)
-        profile = series.profile("toe")
-        x = np.linspace(d["toe_x"], d["end_x"], profile.shape[1])
+        x, profile = self.toe_line(series, d)
         toe = toe_position(x, profile, 0.5 * (d["d1_lossless"] + d["tail_depth"]))
-        # deep at the chute toe (the jump sits on the chute) in most samples that have a
-        # toe, or no toe on the profile in most samples: no position to compare
+        # deep at the crest section (the jump drowned up the whole chute) in most samples
+        # that have a toe, or no toe on the profile in most samples: no position to compare
         found = np.isfinite(toe[late])
         drowned = not found.any() or np.mean(toe[late][found] <= x[0]) > 0.5
         try:
