@@ -118,22 +118,27 @@ class SpillwayChute(Scene):
         return 0.05
 
     @staticmethod
-    def toe_line(series: Series, d: dict) -> tuple[np.ndarray, np.ndarray]:
+    def chute_profile(series: Series, d: dict) -> tuple[np.ndarray, np.ndarray]:
+        """Stations (crest section x = 0 to the toe) and depths of the ``chute`` profile."""
+        chute = series.profile("chute")
+        return np.linspace(0.0, d["toe_x"], chute.shape[1]), chute
+
+    @classmethod
+    def toe_line(cls, series: Series, d: dict) -> tuple[np.ndarray, np.ndarray]:
         """Stations and depths of the ``chute`` profile (crest section to toe) followed by
         the ``toe`` profile (toe to outlet), the toe's station once."""
-        chute, basin = series.profile("chute"), series.profile("toe")
-        x = np.concatenate((np.linspace(0.0, d["toe_x"], chute.shape[1])[:-1],
-                            np.linspace(d["toe_x"], d["end_x"], basin.shape[1])))
+        xc, chute = cls.chute_profile(series, d)
+        basin = series.profile("toe")
+        x = np.concatenate((xc[:-1], np.linspace(d["toe_x"], d["end_x"], basin.shape[1])))
         return x, np.hstack((chute[:, :-1], basin))
 
-    @staticmethod
-    def chute_balance(series: Series, d: dict, q: float, t0: float) -> dict[str, Metric]:
+    @classmethod
+    def chute_balance(cls, series: Series, d: dict, q: float, t0: float) -> dict[str, Metric]:
         """``chute_storage`` and ``chute_balance`` of the module docstring: continuity
         between the crest (x = 0) and the toe sections over [t0, end],
             Q_crest - Q_toe = dV/dt,   V(t) = integral_0^{x_toe} d(x, t) dx,
         d the ``chute`` depth profile (the water above each vertical line's foot)."""
-        profile = series.profile("chute")
-        x = np.linspace(0.0, d["toe_x"], profile.shape[1])
+        x, profile = cls.chute_profile(series, d)
         storage = storage_rate(series.t, x, profile, 0.0, d["toe_x"], t0)
         flows, _ = balance_flows(series.t, series.columns, ("Q_crest", "Q_toe"), t0)
         balance = (flows["Q_crest"] - flows["Q_toe"] - storage) / q
