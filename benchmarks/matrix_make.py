@@ -20,8 +20,8 @@ What "stale" means. A run's summary depends on two stamp files in ``DIR/.make/``
   file lists each file's own hash, so a diff of two stamps says why a run went stale.
   A run with a boundary control (the jump's tailwater set to place its toe) also
   records the hash of the controller's code (`CONTROL_SOURCES`) in its spec, so a
-  changed controller reruns those runs and no other. Not in it: the command-line parsing (its output is the resolved spec above), the
-  matrix and report code, tests.
+  changed controller reruns those runs and no other. Not in it: the command-line
+  parsing (its output is the resolved spec above), the matrix and report code, tests.
 
 The generator rewrites a stamp only when its content changes, so make's time-stamp
 rule becomes a content rule: checking out, touching or re-saving an unchanged file

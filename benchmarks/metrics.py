@@ -354,6 +354,21 @@ def balance_flows(t, columns, sections, t0: float) -> tuple[dict[str, float], st
     return {name: flow_rate_mean(t, columns[name], t0) for name in sections}, "sampled"
 
 
+BALANCE_TOLERANCE = 0.02  # |Q_in - Q_out - dV/dt| / q: continuity between two sections
+
+
+def continuity_balance(name: str, t, columns, inflow: str, outflow: str, storage: float, q: float,
+                       t0: float) -> tuple["Metric", str]:
+    """Continuity between two sections over [t0, end], (Q_in - Q_out - dV/dt) / q, as the
+    Metric `name` within BALANCE_TOLERANCE, the flows by `balance_flows` (counted where
+    the solver integrates them), `storage` the dV/dt between the sections [m^2/s]
+    (`storage_rate`); and which flows it used ("counted" or "sampled")."""
+    flows, basis = balance_flows(t, columns, (inflow, outflow), t0)
+    balance = (flows[inflow] - flows[outflow] - storage) / q
+    return Metric(name, balance, 0.0, balance, "-", BALANCE_TOLERANCE,
+                  bool(abs(balance) <= BALANCE_TOLERANCE)), basis
+
+
 def storage_rate(t, x_stations, depth_profile, x0: float, x1: float, t0: float,
                  t1: float | None = None) -> float:
     """Mean rate of change of the water stored between two sections over [t0, t1]:

@@ -34,7 +34,7 @@ from benchmarks.metrics import toe_position
 from benchmarks.run import foam_bands
 from benchmarks.scenes import get_scene, resolve
 from benchmarks.scenes.foam_options import FOAM_PARAMS
-from benchmarks.scenes.hydraulic_jump import BALANCE_TOLERANCE
+from benchmarks.metrics import BALANCE_TOLERANCE
 from foam_cases.case import CaseSettings, OpenBoundaries, case_files, open_boundaries
 from foam_cases.foamio import read_foam_file
 from foam_cases.mesh import MeshStyle, write_extruded_msh

@@ -13,8 +13,8 @@ import time
 import pytest
 
 from benchmarks.matrix import load, spec_of, write_table
-from benchmarks.matrix_make import (control_stamp, generate, source_stamp, stamp_diff, status, with_foam_procs,
-                                    write_if_changed)
+from benchmarks.matrix_make import (control_stamp, generate, source_stamp, stamp_diff, status,
+                                    with_foam_procs, write_if_changed)
 from benchmarks.scenes import SCENES, SceneError
 
 MAKE = shutil.which("make")

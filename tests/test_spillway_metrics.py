@@ -33,11 +33,13 @@ def _series(d, *, head_depth, q, toe, chute_rise=0.0, q_toe=None):
     cols = {"Q_crest": np.full_like(t, q), "Q_toe": np.full_like(t, q if q_toe is None else q_toe),
             "Q_down": np.full_like(t, q),
             "d_toe": np.full_like(t, d1), "d2": np.full_like(t, d2), "head": np.full_like(t, head_depth)}
+    def depth(xk):  # deep from the toe on (chute stations too), d1 above it or with no toe
+        return np.where(np.isfinite(toe) & (xk >= np.nan_to_num(toe, nan=np.inf)), d2, d1)
+
     for k, xk in enumerate(x):
-        cols[f"toe:{k}"] = np.where(np.isfinite(toe) & (xk >= np.nan_to_num(toe, nan=np.inf)), d2, d1)
-    for k, xk in enumerate(np.linspace(0.0, d["toe_x"], N_STATIONS)):  # the chute: deep below the toe too
-        deep = np.isfinite(toe) & (xk >= np.nan_to_num(toe, nan=np.inf))
-        cols[f"chute:{k}"] = np.where(deep, d2, d1) + chute_rise * t
+        cols[f"toe:{k}"] = depth(xk)
+    for k, xk in enumerate(np.linspace(0.0, d["toe_x"], N_STATIONS)):
+        cols[f"chute:{k}"] = depth(xk) + chute_rise * t
     return Series(t, cols)
 
 

@@ -86,7 +86,7 @@ from benchmarks.analytic import (CHACHEREAU_CHANSON_CASES, CHANSON_VMAX_DECAY, b
                                  chachereau_strouhal, chanson_vmax_decay, froude,
                                  hager_roller_length, murzyn_chanson_fluctuation,
                                  subcritical_depth_of_momentum)
-from benchmarks.metrics import (Metric, ap_statistics, balance_flows, bore_speed, counted_flows,
+from benchmarks.metrics import (Metric, ap_statistics, bore_speed, continuity_balance, counted_flows,
                                 dominant_frequency, flow_rate_mean, fluctuation_profile,
                                 max_water_velocity, momentum_coefficient, quasi_steady_time,
                                 roller_end, storage_rate, toe_position, toe_statistics,
@@ -101,7 +101,6 @@ DEPTH_TOLERANCE = 0.03
 TOE_TOLERANCE = 0.10
 A_TOLERANCE = 0.02  # A >= 0.98
 P_TOLERANCE = 0.03
-BALANCE_TOLERANCE = 0.02  # |Q_up - Q_down - dV/dt| / q: continuity between the sections
 STEADY_BAND = 0.05  # quasi-steady: the toe within 5 % of the toe distance of its mean
 PROFILE_STATIONS = 320
 ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller length is unknown
@@ -339,10 +338,8 @@ class HydraulicJump(Scene):
             out.update(gate_metrics(t, series.columns["tank_level"], out["Q_up"].value, derived, t0))
         storage = storage_rate(t, x, profile, derived["x_q_up"], derived["x_q_down"], t0)
         out["storage_rate"] = Metric("storage_rate", storage / q, None, None, "-")
-        flows, basis = balance_flows(t, series.columns, ("Q_up", "Q_down"), t0)
-        balance = (flows["Q_up"] - flows["Q_down"] - storage) / q
-        out["mass_balance"] = Metric("mass_balance", balance, 0.0, balance, "-", BALANCE_TOLERANCE,
-                                     bool(abs(balance) <= BALANCE_TOLERANCE))
+        out["mass_balance"], basis = continuity_balance("mass_balance", t, series.columns, "Q_up",
+                                                        "Q_down", storage, q, t0)
         out["balance_integrated"] = Metric("balance_integrated", float(basis == "counted"),
                                            None, None, "-")
         if basis == "counted":

@@ -19,7 +19,7 @@ Metrics over the last `window` seconds (issue 4):
 * ``chute_storage``: the rate of change of the water stored between the crest and toe
   sections (`storage_rate` over the ``chute`` depth profile) over q, reported;
   ``chute_balance``: continuity down the chute, (Q_crest - Q_toe - dV/dt) / q with the
-  step-integrated flows where the solver has them (`balance_flows`), within 2 %: the
+  step-integrated flows where the solver has them (`continuity_balance`), within 2 %: the
   crest's flow reaches the toe, the water the chute stores or releases in the window
   (the jump's roller climbing onto it and falling back) accounted for;
 * ``d_toe`` (the supercritical depth at the chute toe) against the lossless energy
@@ -41,8 +41,8 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.analytic import G, froude
-from benchmarks.metrics import (Metric, balance_flows, counted_flows, flow_rate_mean, storage_rate,
-                                toe_position, toe_statistics)
+from benchmarks.metrics import (Metric, continuity_balance, counted_flows, flow_rate_mean,
+                                storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
 from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
@@ -51,7 +51,6 @@ from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFA
 RATING_TOLERANCE = 0.05
 HEAD_TOLERANCE = 0.03  # q ~ He^1.5: 3 % of head is 4.5 % of flow
 JUMP_TOLERANCE = 0.10
-BALANCE_TOLERANCE = 0.02  # as the jump's mass balance
 
 PARAMS = (
     Param("hd", float, round(DEFAULT_HD, 6), "m", "design head Hd of the WES crest", lo=0.01, hi=10.0),
@@ -140,11 +139,10 @@ class SpillwayChute(Scene):
         d the ``chute`` depth profile (the water above each vertical line's foot)."""
         x, profile = cls.chute_profile(series, d)
         storage = storage_rate(series.t, x, profile, 0.0, d["toe_x"], t0)
-        flows, _ = balance_flows(series.t, series.columns, ("Q_crest", "Q_toe"), t0)
-        balance = (flows["Q_crest"] - flows["Q_toe"] - storage) / q
+        balance, _ = continuity_balance("chute_balance", series.t, series.columns, "Q_crest", "Q_toe",
+                                        storage, q, t0)
         return {"chute_storage": Metric("chute_storage", storage / q, None, None, "-"),
-                "chute_balance": Metric("chute_balance", balance, 0.0, balance, "-", BALANCE_TOLERANCE,
-                                        bool(abs(balance) <= BALANCE_TOLERANCE))}
+                "chute_balance": balance}
 
     def metrics(self, p, series: Series, dp: float) -> dict[str, Metric]:
         d = self._derived(p)
