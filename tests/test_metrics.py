@@ -175,3 +175,26 @@ def test_gate_metrics_split_a_tank_deficit_into_level_gate_and_storage():
     assert m["tank_level"].value == pytest.approx(0.377, rel=1e-3)
     assert m["gate_cd"].value == pytest.approx(0.09 / gate_flow(0.377, 0.036, 1.0), rel=2e-3)
     assert m["tank_storage"].value == pytest.approx(0.754 * 0.004 / 0.0936, rel=1e-9)
+
+
+def _flume_profile(x, toe: float = 1.5, d2: float = 0.187):
+    """A jet thickening by bed friction from 0.036 m at the gate to 0.0444 m at the toe
+    (the flume's case 5), then a tanh front 0.1 m long to d2."""
+    jet = 0.036 + (0.0444 - 0.036) * x / toe
+    front = 0.5 * (1.0 + np.tanh((x - toe) / 0.05))
+    return jet + (d2 - jet) * front
+
+
+def test_jet_depth_at_toe_reads_the_jet_below_the_front_not_the_front():
+    """d1 is the jet's depth where the front begins: within 3 % of the thickening jet's
+    0.0444 m at the toe, although the jet thickens 23 % on its way (the lag follows it);
+    the rule of 2026-12-23 (the last station below 1.25 times the jet at half the toe
+    distance) read 0.0484 here (+9 %) and 15-25 % over the jet in the runs (a point on the
+    front). A profile without a front has no d1."""
+    from benchmarks.scenes.hydraulic_jump import jet_depth_at_toe  # noqa: PLC0415
+
+    x = np.linspace(0.0, 3.2, 320)
+    d1 = jet_depth_at_toe(x, _flume_profile(x), 1.5, lag=0.072)
+    assert abs(d1 / 0.0444 - 1.0) <= 0.03, d1
+    flat = 0.036 + 0.0 * x
+    assert math.isnan(jet_depth_at_toe(x, flat, 1.5, lag=0.072))

@@ -107,6 +107,8 @@ ROLLER_FALLBACK = 8.0  # eta_max: stations toe .. toe + 8 d1 when the roller len
 JET_BAND = 2.0  # interFoam's jet band: below JET_BAND x the inflow depth (mesh_bands)
 WATER_BAND = 1.5  # interFoam's air band: above WATER_BAND x d2 (mesh_bands)
 MIN_SPECTRUM_SAMPLES = 8  # st_fs: NaN with fewer samples in the window
+JET_LAG = 2.0  # d1_at_toe: the front's rise is measured over 2 inflow depths (gate openings)
+JET_RISE = 1.10  # ... and begins where the depth rises by 10 % over that lag
 VMAX_FIT = 20.0  # vmax_decay: stations up to 20 d1 past the toe (the thesis: Vmax levels off beyond)
 
 PARAMS = (
@@ -291,7 +293,7 @@ class HydraulicJump(Scene):
         x, profile, toe = self.toe_track(p, series)
         stats = toe_statistics(t, toe, t0)
         mean_profile = np.mean(profile[late], axis=0)
-        d1m = jet_depth_at_toe(x, mean_profile, stats.mean)
+        d1m = jet_depth_at_toe(x, mean_profile, stats.mean, JET_LAG * self.reference_length(p))
         out["d1_at_toe"] = Metric.against("d1_at_toe", d1m, d1_in, "m", None, relative=True)
         fr1 = float(froude(out["Q_up"].value / d1m, d1m))
         d2_bel = float(belanger_d2(d1m, fr1))
@@ -488,17 +490,27 @@ def velocity_decay(series: Series, probes, toe: float, d1: float, v1: float,
                                         "-", None, relative=True)}
 
 
-def jet_depth_at_toe(x, mean_profile, toe_mean: float, rise: float = 1.25) -> float:
-    """The supercritical depth just upstream of the roller [m]: walking downstream from
-    half the toe distance on the time-mean depth profile, the last station before the
-    depth first exceeds `rise` times the jet depth there. (The toe itself is where the
-    profile crosses (d1 + d2) / 2, inside the roller's front, so a fixed gauge or a
-    fixed distance upstream of it reads the roller half of the time.)"""
+def jet_depth_at_toe(x, mean_profile, toe_mean: float, lag: float,
+                     rise: float = JET_RISE) -> float:
+    """The supercritical depth just upstream of the roller [m], on the time-mean depth
+    profile: walking downstream from half the toe distance, the roller's front begins
+    at the first station x_i whose depth exceeds `rise` times the depth `lag` upstream
+    of it, m(x_i) > rise m(x_i - lag); d1 is m(x_i - lag), the jet there.
+
+    A local rise, not one against the jet's depth at a fixed station: a jet that
+    thickens under bed friction on its way (the flume's, 0.036 m at the gate to
+    0.038-0.045 m at the toe) is followed to the front, and the depth returned lies
+    below the front (up to 2026-12-24 the last station below 1.25 times the jet at x_mid
+    was returned: a point on the front itself, 15-25 % over the jet, which the
+    velocity profiles' depth int alpha dz upstream of the toe showed in both solvers).
+    The toe itself is where the profile crosses (d1 + d2) / 2, inside the roller's
+    front, so a fixed gauge or a fixed distance upstream of it reads the roller half of
+    the time. NaN when no such rise is found (no jet upstream of the toe)."""
     x = np.asarray(x, float)
     m = np.asarray(mean_profile, float)
-    x_mid = 0.5 * toe_mean
-    jet = float(np.interp(x_mid, x, m))
-    rising = np.nonzero((x >= x_mid) & (m > rise * jet))[0]
-    if rising.size == 0 or rising[0] == 0:
+    k = max(1, int(round(lag / (x[1] - x[0]))))
+    i0 = max(k, int(np.searchsorted(x, 0.5 * toe_mean)))
+    rising = np.nonzero(m[i0:] > rise * m[i0 - k:len(m) - k])[0]
+    if rising.size == 0:
         return float("nan")
-    return float(m[rising[0] - 1])
+    return float(m[i0 + rising[0] - k])
