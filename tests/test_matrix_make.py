@@ -106,11 +106,14 @@ def test_tank_matrices_pair_the_solvers_on_the_same_work():
     pairs = {}
     for r in toe.runs:
         spec = spec_of(r)
-        assert spec.params["tailwater"] == "toe" and r.case_variant == f"toe-{spec.params['layout']}"
+        measured_inflow = spec.params["inflow_depth"] > 0.0  # the flume's d1 at the inlet
+        variant = f"toe-{spec.params['layout']}" + ("-d1" if measured_inflow else "")
+        assert spec.params["tailwater"] == "toe" and r.case_variant == variant
         if spec.params["layout"] == "tank":
             assert spec.params["tank_feed"] == "flow"
-        pairs.setdefault((r.preset, spec.params["layout"]), {})[r.solver] = (
-            round(spec.dp, 6), spec.params["end_time"], spec.params["window"])
+        pairs.setdefault((r.preset, variant), {})[r.solver] = (
+            round(spec.dp, 6), spec.params["end_time"], spec.params["window"],
+            spec.params["inflow_depth"])
     # both solvers on the same spec, or the missing solver's run listed as planned
     planned = {(p.preset, p.solver) for p in toe.planned}
     for (preset, _), p in pairs.items():
@@ -118,7 +121,7 @@ def test_tank_matrices_pair_the_solvers_on_the_same_work():
             assert p["sph"] == p["openfoam"], preset
         else:
             assert all((preset, s) in planned for s in {"sph", "openfoam"} - set(p)), preset
-    assert sum(len(p) == 2 for p in pairs.values()) == 5
+    assert sum(len(p) == 2 for p in pairs.values()) == 7
 
 
 def test_bad_matrix_entries_name_the_field(tmp_path):

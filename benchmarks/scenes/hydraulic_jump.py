@@ -54,6 +54,8 @@ Metrics, over the last `window` seconds of the run (the issue-4 criteria):
   uniform (`benchmarks.analytic.subcritical_depth_of_momentum`), against the measured
   d2, reported -- a d2 that is low only because the jet under the tailwater has not
   spread yet shows as beta_d2 > 1 with d2_recovered near the experiment;
+  ``momentum_balance``: that section's specific force against the jet's at the toe,
+  (S_2 - S_1) / S_1 (`momentum_balance`), reported;
 * ``toe_mean`` within 10 % of the toe distance (1.5 m), ``toe_std``, ``toe_drift``;
   with ``tailwater=toe`` also ``tailwater_level``, the window's mean of the level the
   controller held, against the experiment's d2 (Bélanger's for case = 0), reported;
@@ -311,6 +313,7 @@ class HydraulicJump(Scene):
             if c is not None:
                 out["d2_recovered"] = Metric.against("d2_recovered", d2_flat, c.d2, "m", None,
                                                      relative=True)
+            out["momentum_balance"] = momentum_balance(out["Q_up"].value, d1m, force)
         out["d2_vs_belanger"] = Metric.against("d2_vs_belanger", d2m, d2_bel, "m", None, relative=True)
         a, pp = ap_statistics(d2_series, d2_bel)
         out["A_d2"] = Metric("A_d2", a, 1.0, a - 1.0, "-", A_TOLERANCE, bool(a >= 1.0 - A_TOLERANCE))
@@ -488,6 +491,19 @@ def velocity_decay(series: Series, probes, toe: float, d1: float, v1: float,
     return {"vmax_decay": Metric.against("vmax_decay", k, CHANSON_VMAX_DECAY, "-", None, relative=True),
             "vmax_10d1": Metric.against("vmax_10d1", at10, float(chanson_vmax_decay(10.0 * d1, 0.0, d1)),
                                         "-", None, relative=True)}
+
+
+def momentum_balance(q: float, d1: float, force_d2: float) -> Metric:
+    """(S_2 - S_1) / S_1: the specific force per unit width and weight at the d2 section,
+    S_2 = int u^2 dz / g + d2^2 / 2 (measured), against the jet's at the toe as a uniform
+    stream, S_1 = q^2 / (g d1) + d1^2 / 2 (Bélanger's balance, S_1 = S_2 between the
+    conjugate depths; Chanson 2004, The Hydraulics of Open Channel Flow, eq. 4.5),
+    reported. Near 0 (minus the bed's shear, a few per cent): the jump keeps its momentum,
+    so a d2 under Bélanger's with beta_d2 > 1 is a wall jet not yet spread at the gauge,
+    not a momentum loss; strongly negative: momentum lost between the toe and the gauge."""
+    s1 = q * q / (G * d1) + 0.5 * d1 * d1
+    value = force_d2 / s1 - 1.0
+    return Metric("momentum_balance", value, 0.0, value, "-")
 
 
 def jet_depth_at_toe(x, mean_profile, toe_mean: float, lag: float,
