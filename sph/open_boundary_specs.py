@@ -156,6 +156,43 @@ def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: f
             np.concatenate(kind))
 
 
+def lattice_rows(spec_row: np.ndarray, origin, dp: float) -> int:
+    """How many lattice points of one buffer layer lie along the segment of `spec_row`
+    (0 <= along < LENGTH), as `buffer_particles` places them."""
+    p0, t, n = spec_row[[P0X, P0Z]], spec_row[[TX, TZ]], spec_row[[NX, NZ]]
+    ends = np.array([p0, p0 + spec_row[LENGTH] * t, p0 - dp * n, p0 + spec_row[LENGTH] * t - dp * n])
+    x, z = lattice_points(origin, dp, ends.min(axis=0) - dp, ends.max(axis=0) + dp)
+    rel = np.stack([x - p0[0], z - p0[1]])
+    along, behind = t @ rel, -(n @ rel)
+    return int(np.count_nonzero((along >= 0.0) & (along < spec_row[LENGTH]) & (behind > 0.0)
+                                & (behind <= dp * (1.0 + 1e-9))))
+
+
+def flux_consistent_speeds(inlet_spec: np.ndarray, origin, dp: float) -> np.ndarray:
+    """The inlet spec with every fixed-speed inlet's speed set so that its lattice carries
+    the prescribed volume flux: a column of N buffer particles, each dp wide, moving at v
+    passes N dp v per unit width, so for a segment of length L prescribed at speed u,
+
+        v = u L / (N dp),
+
+    N = `lattice_rows` (round(L / dp) on an aligned lattice). A depth that is not a whole
+    number of spacings (0.042 m at dp = 9 mm: 5 rows, 0.045 m) otherwise passes up to
+    dp / (2 L) more or less flow than the scene's q (+7.1 % there, measured on the case-1
+    jump). Level and flow inlets (LEVEL_MODE != 0) set their speed from the fluid and
+    are left as they are. ValueError when a fixed inlet's segment holds no lattice point.
+    """
+    out = np.array(inlet_spec, dtype=float, copy=True)
+    for row in out:
+        if row[LEVEL_MODE] != 0.0:
+            continue
+        rows = lattice_rows(row, origin, dp)
+        if rows == 0:
+            raise OpenBoundaryError(f"inlet length={row[LENGTH]:g} m is not allowed at dp={dp:g} m: "
+                                    "no lattice point along it (at least one spacing)")
+        row[SPEED] *= row[LENGTH] / (rows * dp)
+    return out
+
+
 def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tuple]:
     """Inlets, outlets and initial region velocities a scene geometry records.
 

@@ -46,7 +46,7 @@ from sph.neighbours import make_grid
 from sph.output import FrameWriter, write_vtp
 from sph.held_level import check_held_outlets, set_held_level
 from sph.open_boundary_specs import (FAR, N_COLUMNS, Inlet, Outlet, buffer_floor, buffer_particles,
-                                     from_geometry, spec_arrays)
+                                     flux_consistent_speeds, from_geometry, spec_arrays)
 from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, dynamic_chunks, make_step
@@ -418,8 +418,9 @@ def _open_specs(geometry: SceneGeometry, config: SolverConfig, options: RunOptio
 
     container = MplPath(np.asarray(geometry.domain_polygon, float))
     layers = int(math.ceil(config.support / config.dp - 1e-9))
-    return spec_arrays(options.inlets, options.outlets, config.dp, layers, config.support,
-                       inside=lambda p: bool(container.contains_point(p)))
+    inlets, outlets = spec_arrays(options.inlets, options.outlets, config.dp, layers, config.support,
+                                  inside=lambda p: bool(container.contains_point(p)))
+    return flux_consistent_speeds(inlets, origin, config.dp), outlets
 
 
 def _count_sections(geometry: SceneGeometry, config: SolverConfig) -> np.ndarray:

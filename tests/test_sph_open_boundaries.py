@@ -11,7 +11,8 @@ from geometry.sponge import SPONGE_RATE
 from sph.open_boundaries import make_open_boundaries
 from sph.open_boundary_specs import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
                                      Inlet, OpenBoundaryError, Outlet, buffer_particles,
-                                     hydrostatic_rho, spec_arrays)
+                                     flux_consistent_speeds, hydrostatic_rho, lattice_rows,
+                                     spec_arrays)
 
 DP = 0.01
 LAYERS = 3
@@ -168,3 +169,29 @@ def test_fixed_outlet_speed_needs_a_level_and_a_speed():
 def test_bad_inlet_speed_is_refused(bad):
     with pytest.raises(OpenBoundaryError, match="inlet speed"):
         spec_arrays([Inlet((0, 0.04), (0, 0), speed=bad, surface=0.04)], [], DP, LAYERS, 0.03)
+
+
+@pytest.mark.parametrize("depth, rows", [(0.04, 4), (0.042, 4), (0.047, 5)])
+def test_fixed_inlet_speed_carries_the_prescribed_flux_on_whole_lattice_rows(depth, rows):
+    """A fixed inlet of depth L at speed u passes N dp v = u L through its N lattice rows
+    (`flux_consistent_speeds`): 0.042 m on 4 rows of 10 mm runs at 2.1 m/s, 0.047 m on 5
+    at 1.88 m/s; a whole number of rows keeps u. A level outlet is not touched."""
+    inlet = Inlet((0.0, depth), (0.0, 0.0), speed=2.0, surface=depth)
+    inl, out = spec_arrays([inlet], [Outlet((1.0, 0.0), (1.0, 0.2), level=0.1)], DP, LAYERS,
+                           CONFIG.support, inside=inside_channel)
+    assert lattice_rows(inl[0], (0.0, 0.0), DP) == rows
+    fixed = flux_consistent_speeds(inl, (0.0, 0.0), DP)
+    assert rows * DP * fixed[0, SPEED] == pytest.approx(2.0 * depth, rel=1e-12)
+    pos, _, _, kind = buffer_particles(CONFIG, fixed, (0.0, 0.0), DP)
+    assert np.count_nonzero(kind == INLET) == LAYERS * rows  # the rows the speed was set for
+    assert inl[0, SPEED] == 2.0  # the spec it was given is not changed
+
+
+def test_level_inlet_speed_is_left_to_the_fluid_and_an_empty_inlet_is_refused():
+    level = spec_arrays([Inlet((0.0, 0.042), (0.0, 0.0), speed=None, surface=0.042, mean_speed=1.0)],
+                        [], DP, LAYERS, CONFIG.support, inside=inside_channel)[0]
+    np.testing.assert_array_equal(flux_consistent_speeds(level, (0.0, 0.0), DP), level)
+    short = spec_arrays([Inlet((0.0, 0.004), (0.0, 0.0), speed=2.0, surface=0.004)], [], DP, LAYERS,
+                        CONFIG.support, inside=inside_channel)[0]
+    with pytest.raises(OpenBoundaryError, match="inlet length=0.004 m is not allowed"):
+        flux_consistent_speeds(short, (0.0, 0.0), DP)
