@@ -136,18 +136,10 @@ def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: f
     if outlet_spec is not None:
         specs += [(s, -1.0, OUTLET) for s in outlet_spec if s[LEVEL_MODE] != 0.0]
     for s, sign, k_buf in specs:
-        p0 = s[[P0X, P0Z]]
         n = sign * s[[NX, NZ]]  # into the fluid
-        t = s[[TX, TZ]]
-        corners = np.array([p0, p0 + s[LENGTH] * t, p0 - s[DEPTH] * n, p0 + s[LENGTH] * t - s[DEPTH] * n])
-        x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)
-        rel = np.stack([x - p0[0], z - p0[1]])
-        along = t @ rel
-        behind = -(n @ rel)
-        keep = (along >= 0.0) & (along < s[LENGTH]) & (behind > 0.0) & (behind <= s[DEPTH] + 1e-9 * dp)
+        p = band_points(s, n, origin, dp, s[DEPTH])
         if k_buf == OUTLET:
-            keep &= z < s[SURFACE]
-        p = np.stack([x[keep], z[keep]])
+            p = p[:, p[1] < s[SURFACE]]
         pos.append(p)
         vel.append(np.repeat((sign * s[SPEED] * n)[:, None], p.shape[1], axis=1))
         rho.append(hydrostatic_rho(config, s[SURFACE] - p[1]))
@@ -156,16 +148,22 @@ def buffer_particles(config: SolverConfig, inlet_spec: np.ndarray, origin, dp: f
             np.concatenate(kind))
 
 
-def lattice_rows(spec_row: np.ndarray, origin, dp: float) -> int:
-    """How many lattice points of one buffer layer lie along the segment of `spec_row`
-    (0 <= along < LENGTH), as `buffer_particles` places them."""
-    p0, t, n = spec_row[[P0X, P0Z]], spec_row[[TX, TZ]], spec_row[[NX, NZ]]
-    ends = np.array([p0, p0 + spec_row[LENGTH] * t, p0 - dp * n, p0 + spec_row[LENGTH] * t - dp * n])
-    x, z = lattice_points(origin, dp, ends.min(axis=0) - dp, ends.max(axis=0) + dp)
+def band_points(s: np.ndarray, n, origin, dp: float, depth: float) -> np.ndarray:
+    """(2, k) fluid-lattice points behind the segment of spec row `s` (n: its normal into
+    the fluid): 0 <= along < LENGTH and 0 < behind <= depth."""
+    p0, t = s[[P0X, P0Z]], s[[TX, TZ]]
+    corners = np.array([p0, p0 + s[LENGTH] * t, p0 - depth * n, p0 + s[LENGTH] * t - depth * n])
+    x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)
     rel = np.stack([x - p0[0], z - p0[1]])
     along, behind = t @ rel, -(n @ rel)
-    return int(np.count_nonzero((along >= 0.0) & (along < spec_row[LENGTH]) & (behind > 0.0)
-                                & (behind <= dp * (1.0 + 1e-9))))
+    keep = (along >= 0.0) & (along < s[LENGTH]) & (behind > 0.0) & (behind <= depth + 1e-9 * dp)
+    return np.stack([x[keep], z[keep]])
+
+
+def lattice_rows(spec_row: np.ndarray, origin, dp: float) -> int:
+    """How many lattice points of one buffer layer lie along an inlet's segment, as
+    `buffer_particles` places them."""
+    return int(band_points(spec_row, spec_row[[NX, NZ]], origin, dp, dp).shape[1])
 
 
 def flux_consistent_speeds(inlet_spec: np.ndarray, origin, dp: float) -> np.ndarray:
