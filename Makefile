@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-jump-sst bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -111,10 +111,16 @@ bench-jump-tank-flow: setup
 	$(call run_matrix,jump-tank-flow,,,2)
 
 # The tailwater moved to place the toe at 1.5 m, as in the flume (benchmarks/matrices/
-# jump-toe.toml: `tailwater = "toe"`, both layouts, both solvers, 15-20 s), two at once.
+# jump-toe.toml: `tailwater = "toe"`, both layouts, both solvers, 40 s), two at once.
 # Results in results/jump-toe.
 bench-jump-toe: setup
 	$(call run_matrix,jump-toe,,,2)
+
+# interFoam k-omega SST on the flume's toe state, the tailwater placing the toe
+# (benchmarks/matrices/jump-sst.toml: the ten cases, 40 s each, 6-14 min of one core),
+# two at once. Results in results/jump-sst.
+bench-jump-sst: setup
+	$(call run_matrix,jump-sst,,,2)
 
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup
