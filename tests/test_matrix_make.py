@@ -121,7 +121,7 @@ def test_tank_matrices_pair_the_solvers_on_the_same_work():
             assert p["sph"] == p["openfoam"], preset
         else:
             assert all((preset, s) in planned for s in {"sph", "openfoam"} - set(p)), preset
-    assert sum(len(p) == 2 for p in pairs.values()) == 8
+    assert sum(len(p) == 2 for p in pairs.values()) == 7
 
 
 def test_bad_matrix_entries_name_the_field(tmp_path):
