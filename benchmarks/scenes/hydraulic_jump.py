@@ -497,7 +497,7 @@ def momentum_balance(q: float, d1: float, force_d2: float) -> Metric:
     """(S_2 - S_1) / S_1: the specific force per unit width and weight at the d2 section,
     S_2 = int u^2 dz / g + d2^2 / 2 (measured), against the jet's at the toe as a uniform
     stream, S_1 = q^2 / (g d1) + d1^2 / 2 (Bélanger's balance, S_1 = S_2 between the
-    conjugate depths; Chanson 2004, The Hydraulics of Open Channel Flow, eq. 4.5),
+    conjugate depths: the momentum function of `benchmarks.analytic`, Chanson 2004),
     reported. Near 0 (minus the bed's shear, a few per cent): the jump keeps its momentum,
     so a d2 under Bélanger's with beta_d2 > 1 is a wall jet not yet spread at the gauge,
     not a momentum loss; strongly negative: momentum lost between the toe and the gauge."""
