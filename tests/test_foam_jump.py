@@ -30,11 +30,10 @@ import numpy as np
 import pytest
 
 from benchmarks.analytic import CHACHEREAU_CHANSON_CASES
-from benchmarks.metrics import toe_position
+from benchmarks.metrics import BALANCE_TOLERANCE, toe_position
 from benchmarks.run import foam_bands
 from benchmarks.scenes import get_scene, resolve
 from benchmarks.scenes.foam_options import FOAM_PARAMS
-from benchmarks.metrics import BALANCE_TOLERANCE
 from foam_cases.case import CaseSettings, OpenBoundaries, case_files, open_boundaries
 from foam_cases.foamio import read_foam_file
 from foam_cases.mesh import MeshStyle, write_extruded_msh
@@ -193,7 +192,7 @@ def test_case5_supercritical_to_subcritical(case5):
     # thickens (d1 0.037-0.040 m, 10-17 % under the flume's; README, "The jet at the toe").
     d1 = case5["metrics"]["d1_at_toe"]
     print(f"d1 at the toe {d1['value']:.4f} m ({d1['error']:+.1%} of the flume's)")
-    assert 0.95 * 0.036 <= d1["value"] <= 1.10 * d1["reference"], d1
+    assert 0.95 * CASE5.gate_opening <= d1["value"] <= 1.10 * d1["reference"], d1
 
 
 @pytest.mark.openfoam
