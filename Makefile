@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-jump-sst bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-jump-sst bench-jump-sph-study bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -121,6 +121,13 @@ bench-jump-toe: setup
 # two at once. Results in results/jump-sst.
 bench-jump-sst: setup
 	$(call run_matrix,jump-sst,,,2)
+
+# SPH studies of the jump's wall jet (benchmarks/matrices/jump-sph-study.toml): artificial
+# viscosity in place of laminar + SPS, and the flume's toe state at 8 particles across d1
+# (cases 1 and 5, 40 s each, 8-60 min of one core), two at once. Results in
+# results/jump-sph-study.
+bench-jump-sph-study: setup
+	$(call run_matrix,jump-sph-study,,,2)
 
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup

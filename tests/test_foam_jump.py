@@ -243,3 +243,52 @@ def test_case5_tailwater_within_the_ci_spread(case5):
 def test_case5_tailwater_within_the_ci_tolerance(case5):
     m = case5["metrics"]["d2"]
     assert abs(m["error"]) <= 0.05, m
+
+
+# ------------------------------------------------- case 10, the highest Froude number
+
+CASE10 = CHACHEREAU_CHANSON_CASES[9]
+
+
+@pytest.fixture(scope="module")
+def case10(openfoam):
+    """The ci matrix's interFoam run of case 10 (Fr1 5.1): the flume's toe state at the
+    inlet (inflow_depth = the measured d1, v1 = q / d1), the measured d2 held at the
+    outlet, k-omega SST, 8 s, the last 4 s (benchmarks/matrices/ci.toml)."""
+    return ci_run("hydraulic-jump-case-10-openfoam-ci-toe-state-sst")[1]
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+def test_case10_flow_continuity_and_froude_numbers(case10):
+    """Issue 3's case-10 bounds that do not depend on the window's tailwater: the inflow
+    within 2 % of q (what the inlet sets), continuity Q_up - Q_down - dV/dt within the
+    common 2 % of q (Q_down alone is -3.6 % here: the toe wanders by 0.17 m (std) with a
+    period of several seconds, so the reach's storage is part of the 4 s window's
+    balance), Fr1 > 1 > Fr2. The toe is reported (issue 3 asks no bound on it)."""
+    assert case10["stable"], case10["cause"]
+    assert case10["t_end"] == pytest.approx(8.0)
+    m = case10["metrics"]
+    assert abs(m["Q_up"]["error"]) <= 0.02, m["Q_up"]
+    assert m["balance_integrated"]["value"] == 1.0, "the series has no <section>:volume"
+    assert abs(m["mass_balance"]["value"]) <= BALANCE_TOLERANCE, m["mass_balance"]
+    fr1, fr2 = m["fr1"]["value"], m["fr2"]["value"]
+    assert fr1 > 1.0 > fr2, (fr1, fr2)
+    print(f"case 10: Q_down {m['Q_down']['error']:+.1%}, toe {m['toe_mean']['value']:.3f} m "
+          f"({m['toe_mean']['error']:+.1%}, std {m['toe_std']['value']:.3f} m), d1 at the toe "
+          f"{m['d1_at_toe']['value']:.4f} m, Fr1 {fr1:.2f}, Fr2 {fr2:.2f}")
+
+
+@pytest.mark.openfoam
+@pytest.mark.slow
+def test_case10_tailwater_within_the_issue_tolerance(case10):
+    """Mean d2 at the gauge within issue 3's 5 % of the experiment's 0.257 m. Under SST
+    the tailwater is calm enough for a 4 s window to decide it (2026-12-24: 2 s means
+    0.255 / 0.256 / 0.257 / 0.263 m over 0-8 s, the window's batch-means standard error
+    2.5 % of d2), and the RANS eddy viscosity spreads the wall jet under it (beta_d2
+    1.03, against 2.1 in the laminar case-5 run), so the gauge reads the recovered
+    tailwater, not a jet still on the bed."""
+    m = case10["metrics"]
+    assert m["d2"]["reference"] == pytest.approx(CASE10.d2)
+    assert abs(m["d2"]["error"]) <= 0.05, m["d2"]
+    assert m["beta_d2"]["value"] < 1.2, m["beta_d2"]
