@@ -124,7 +124,7 @@ bench-jump-sst: setup
 
 # SPH studies of the jump's wall jet (benchmarks/matrices/jump-sph-study.toml): artificial
 # viscosity in place of laminar + SPS, and the flume's toe state at 8 particles across d1
-# (cases 1 and 5, 40 s each, 8-60 min of one core), two at once. Results in
+# (cases 1, 2, 3 and 5; 40 s each, 8-60 min of one core), two at once. Results in
 # results/jump-sph-study.
 bench-jump-sph-study: setup
 	$(call run_matrix,jump-sph-study,,,2)
