@@ -204,8 +204,13 @@ def test_case5_continuity_between_the_flow_sections(case5):
     the cell-centred alpha U_x give -1.27 % (another run: +2.08 %), which is why the
     balance uses the integrated flows (`benchmarks.metrics.balance_flows`)."""
     m = case5["metrics"]
-    assert m["balance_integrated"]["value"] == 1.0, "the series has no <section>:volume"
     assert abs(m["Q_up_count"]["error"]) <= 0.02, m["Q_up_count"]  # what the inlet sets
+    assert_balance_closes(m)
+
+
+def assert_balance_closes(m):
+    """Q_up - Q_down - dV/dt within the common 2 % of q, from the step-integrated flows."""
+    assert m["balance_integrated"]["value"] == 1.0, "the series has no <section>:volume"
     assert abs(m["mass_balance"]["value"]) <= BALANCE_TOLERANCE, m["mass_balance"]
 
 
@@ -270,8 +275,7 @@ def test_case10_flow_continuity_and_froude_numbers(case10):
     assert case10["t_end"] == pytest.approx(8.0)
     m = case10["metrics"]
     assert abs(m["Q_up"]["error"]) <= 0.02, m["Q_up"]
-    assert m["balance_integrated"]["value"] == 1.0, "the series has no <section>:volume"
-    assert abs(m["mass_balance"]["value"]) <= BALANCE_TOLERANCE, m["mass_balance"]
+    assert_balance_closes(m)
     fr1, fr2 = m["fr1"]["value"], m["fr2"]["value"]
     assert fr1 > 1.0 > fr2, (fr1, fr2)
     print(f"case 10: Q_down {m['Q_down']['error']:+.1%}, toe {m['toe_mean']['value']:.3f} m "
