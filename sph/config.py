@@ -65,6 +65,13 @@ class Wall(Enum):
     ADAMI = "adami"  # generalized wall boundary condition, Adami, Hu & Adams (2012)
 
 
+class WallPressure(Enum):
+    """How Adami walls extrapolate the fluid's pressure to a wall particle (sph.walls)."""
+
+    HYDROSTATIC = "hydrostatic"  # Adami et al. (2012) eq. 27, a fixed wall: (g - a_w) = g
+    FLUID_ACCELERATION = "fluid_acceleration"  # each fluid neighbour's own (g - a_f)
+
+
 class ConfigError(ValueError):
     """Invalid configuration value: the message names the field, the value, what is allowed."""
 
@@ -113,6 +120,7 @@ class SolverConfig:
     periodic_x: float = 0.0  # period length in x [m]; 0: not periodic
     body_force_x: float = 0.0  # uniform body force per unit mass along x [m/s^2] (channel flows)
     no_slip: bool = True  # Adami walls: extrapolated wall velocity for no-slip (False: free slip)
+    wall_pressure: WallPressure = WallPressure.HYDROSTATIC  # Adami walls (sph.walls)
     width: float = 0.0  # 3D: the width of the fluid slice [m] (per-unit-width probes)
     open_boundaries: bool = False  # inlet/outlet buffer zones (sph.open_boundaries) are built
     # absorbing layer ahead of every held-level outlet, its length in held depths H (0: none;
@@ -129,6 +137,7 @@ class SolverConfig:
             "density_diffusion": DensityDiffusion,
             "integrator": Integrator,
             "wall": Wall,
+            "wall_pressure": WallPressure,
         }
         for name, enum in enums.items():
             value = getattr(self, name)
@@ -192,6 +201,11 @@ class SolverConfig:
     @property
     def particle_mass(self) -> float:
         return self.rho0 * self.dp**self.dim
+
+    @property
+    def carries_acceleration(self) -> bool:
+        """The reorder carries the accelerations (Adami walls that read the fluid's own)."""
+        return self.wall is Wall.ADAMI and self.wall_pressure is WallPressure.FLUID_ACCELERATION
 
     @property
     def sps(self) -> bool:

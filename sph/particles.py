@@ -88,10 +88,11 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         "cell": np.zeros(cap, np.int64),
         "order": np.zeros(cap, np.int64),
         "start": np.zeros(grid.ncells + 2, np.int64),
-        # reorder scratch (sph.step permute): rows pos | vel | [vel_m1] | [tau];
+        # reorder scratch (sph.step permute): rows pos | vel | [vel_m1] | [tau] | [ace];
         # scalars rho | mass | fluid | rho_m1
         "scratch_rows": np.zeros((2 * dim + (0 if config.integrator is Integrator.SYMPLECTIC else dim)
-                                  + (n_tau if config.sps else 0), cap), f8),
+                                  + (n_tau if config.sps else 0)
+                                  + (dim if config.carries_acceleration else 0), cap), f8),
         "scratch_f8": np.zeros((4, cap), f8),
         "scratch_i8": np.zeros(cap, np.int8),
         "scratch_i16": np.zeros(cap, np.int16),

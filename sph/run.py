@@ -51,6 +51,8 @@ from sph.particles import allocate_state, grow_state
 from sph.probes import ProbeSampler
 from sph.step import ARRAY_ARGS, ARRAYS_FULL, DT_COLLAPSE, dynamic_chunks, make_step
 
+DIVIDED_BY_ZERO = -1  # not a step status: `advance` raised ZeroDivisionError
+
 
 WALL_LAYERS = 3  # DBC layers (Crespo et al. 2007): the wall is at least one support 2h deep
 
@@ -289,7 +291,11 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
         for k in range(k0, n_out + 1):
             t_target = min(k * options.output_interval, options.end_time)
             while True:
-                t, s, n, status, dt = plan.advance(t, t_target, 2**62, dt_floor, steps, n, *args, *bodies)
+                try:
+                    t, s, n, status, dt = plan.advance(t, t_target, 2**62, dt_floor, steps, n, *args, *bodies)
+                except ZeroDivisionError:  # numba's checked float division: a density reached 0
+                    s, status = 0, DIVIDED_BY_ZERO
+                    break
                 steps += s
                 if s:
                     monitors["min_dt"] = min(monitors["min_dt"], dt)
@@ -297,6 +303,11 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
                     break
                 grow_state(state, n, 2 * state["pos"].shape[1])  # rare: amortised doubling
                 args = [state[k] for k in ARRAY_ARGS]
+            if status == DIVIDED_BY_ZERO:
+                stable = False
+                cause = (f"division by zero in the step after t = {t:.6g} s (output {k - 1}; "
+                         f"a particle's density or sound speed reached zero): the step blew up")
+                break
             if status == DT_COLLAPSE:
                 stable = False
                 cause = (f"time step collapsed below {dt_floor:.3g} s at t = {t:.6g} s "

@@ -130,10 +130,12 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     off_m1 = 2 * dim  # scratch_rows layout: pos | vel | [vel_m1] | [tau]
     off_tau = off_m1 + (0 if symplectic else dim)
     n_tau = sps_rows(dim)[0]  # tau/rho^2 components: 3 (2D), 6 (3D)
+    off_ace = off_tau + (n_tau if sps_on else 0)
+    carry_ace = config.carries_acceleration  # sph.walls reads the fluid's own acceleration
 
     @njit(parallel=LIGHT_PARALLEL, boundscheck=False)
     def permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
-                scratch_rows, scratch_f8, scratch_i8, scratch_i16):
+                scratch_rows, scratch_f8, scratch_i8, scratch_i16, ace):
         """Apply the cell order to every carried array: one gather pass into the
         scratch arrays and one copy back (two parallel regions for all arrays)."""
         for i in numba.prange(n):
@@ -148,6 +150,9 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
             if sps_on:
                 for d in range(n_tau):
                     scratch_rows[off_tau + d, i] = tau[d, j]
+            if carry_ace:
+                for d in range(dim):
+                    scratch_rows[off_ace + d, i] = ace[d, j]
             scratch_f8[0, i] = rho[j]
             scratch_f8[1, i] = mass[j]
             scratch_f8[2, i] = fluid[j]
@@ -164,6 +169,9 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
             if sps_on:
                 for d in range(n_tau):
                     tau[d, i] = scratch_rows[off_tau + d, i]
+            if carry_ace:
+                for d in range(dim):
+                    ace[d, i] = scratch_rows[off_ace + d, i]
             rho[i] = scratch_f8[0, i]
             mass[i] = scratch_f8[1, i]
             fluid[i] = scratch_f8[2, i]
@@ -172,11 +180,11 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
 
     @njit
     def reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
-                scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau):
+                scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau, ace):
         assign_cells(n, pos, cell)
         counting_sort(n, cell, start, order)
         permute(n, order, pos, vel, rho, mass, kind, body, fluid, vel_m1, rho_m1, tau,
-                scratch_rows, scratch_f8, scratch_i8, scratch_i16)
+                scratch_rows, scratch_f8, scratch_i8, scratch_i16, ace)
         n_active = start[ncells]
         assign_cells(n_active, pos, cell)
         return n_active
@@ -186,7 +194,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv):
         eos(n, rho, press, p_rho2, cs, inv_rho)
         if adami_on:
-            adami(n, pos, vel, rho, press, fluid, kind, body, body_vel_now, cell, start, wall_dv)
+            adami(n, pos, vel, rho, press, fluid, kind, body, body_vel_now, cell, start, wall_dv, ace)
             eos(n, rho, press, p_rho2, cs, inv_rho)
         interactions(n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
                      ace, arho, visc_bound, tau, grad_v, xsph, wall_dv)
@@ -205,7 +213,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
         dt_min = 1.0e300  # smallest stability step of this call (before any shortening to t_stop)
         while t < t_stop and steps < max_steps:
             n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
-                        scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
+                        scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau, ace)
             if open_on:
                 outlet_state(n, pos, vel, rho, kind, cell, start, outlets)
             forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
@@ -255,7 +263,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_budget, wall_dv,
                 sections, section_volume):
         n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
-                    scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau)
+                    scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau, ace)
         eos(n, rho, press, p_rho2, cs, inv_rho)  # walls keep the state of the last step's forces
         return n
 

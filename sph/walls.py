@@ -13,10 +13,31 @@ terms only (kept as ``wall_dv = v_w - v_body``, zero for fluid), so that the vel
 interpolated at the wall surface is the body's; the continuity equation and the wall's
 own motion use the body velocity (Adami et al. 2012, sec. 2.3: using the extrapolated
 velocity there too lets a fast stream along a wall (a 2 m/s jet over the bed) decompress
-the fluid next to it and leak through -- measured here on the hydraulic jump). The pressure is
-clamped at p_w >= 0 (as DBC walls are kept at rho >= rho0: no suction that glues fluid
-to walls). The wall's acceleration a_w is zero for fixed walls and for bodies moving at
-a constant prescribed velocity (the Janosi gate), so it is left out.
+the fluid next to it and leak through -- measured here on the hydraulic jump). The wall's
+acceleration a_w is zero for fixed walls and for bodies moving at a constant prescribed
+velocity (the Janosi gate), so it is left out.
+
+The pressure gradient that carries p_f to the wall (``wall_pressure``):
+
+* ``hydrostatic`` (eq. 27 for a fixed wall): grad p = rho g, the fluid next to the wall
+  at rest relative to it;
+* ``fluid_acceleration``: each fluid neighbour's own momentum balance,
+  grad p = rho_f (g - a_f), with a_f its acceleration of the last force evaluation
+  (inlet and outlet buffer particles: a_f = 0). For flow along a curved wall this adds the
+  curvature term of the wall-normal pressure gradient, dp/dn = rho (g . n + kappa u_t^2)
+  (n into the fluid, kappa > 0 where the wall is convex): over the Vattenfall ogee crest
+  u_t ~ 1.2 m/s and kappa ~ 1 / (0.05-0.09 m), a centripetal 16-29 m/s^2, two or three
+  times g, so the hydrostatic extrapolation puts the crest's wall pressure a few hundred Pa
+  too high one particle spacing in and pushes the first fluid row off the wall (measured:
+  0.4 dp further from it than over a flat bed, which lowers the crest's discharge by
+  1.5 x 0.4 dp / He, 5 % at 9 mm). The viscous part of a_f is in it too: along a no-slip
+  wall it is tangential and of order nu_t u / dp^2, about 1 m/s^2 at ci, a few Pa here.
+
+The pressure is clamped at p_w >= 0 (as DBC walls are kept at rho >= rho0: no suction
+that glues fluid to walls). With ``fluid_acceleration`` the clamp also bounds a loop:
+a fluid particle drawn toward the wall lowers the wall's pressure, which draws it
+further; unclamped (tried on the ci chute, 2026-12-24) the wall pressure ran down to
+-B, where the inverted Tait equation gives rho_w = 0, within 3 s.
 
 Why it matters here: a DBC wall repels fluid from about 1.5 dp away, so a gate opening
 of a few dp loses a large part of its section (the thesis's gate flow came out 30-50 %
@@ -30,20 +51,24 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from sph.config import SolverConfig
+from geometry.particles import ParticleKind
+from sph.config import SolverConfig, WallPressure
 from sph.jit import njit
 from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 
-MOVING = 2
+FLUID = int(ParticleKind.FLUID)
+MOVING = int(ParticleKind.MOVING_WALL)
 
 
 @lru_cache(maxsize=None)
 def make_adami_walls(config: SolverConfig, grid: Grid):
-    """njit adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv).
+    """njit adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv, ace).
 
     Sets rho (and wall_dv with no-slip) of every wall particle (fluid == 0) from its
     fluid neighbours; the equation of state then gives its pressure as for any particle.
+    ace (the last force evaluation's accelerations, in the current particle order) is
+    read only with ``wall_pressure = fluid_acceleration``.
     """
     w_kernel, _ = make_kernel(config.kernel, config.dim, config.h)
     ncx = grid.shape[0]
@@ -54,12 +79,13 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
     gx = config.body_force_x
     gz = -config.gravity
     no_slip = config.no_slip
+    own_acceleration = config.wall_pressure is WallPressure.FLUID_ACCELERATION
 
     three = config.dim == 3
     zr = config.dim - 1  # the row of z: 1 in 2D, 2 in 3D
 
     @njit(parallel=True, fastmath=True, boundscheck=False)
-    def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv):
+    def adami(n, pos, vel, rho, press, fluid, kind, body, body_vel, cell, start, wall_dv, ace):
         x = pos[0]
         y = pos[1]  # z in 2D: read only in 3D
         z = pos[zr]
@@ -80,6 +106,7 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
             psum = 0.0
             rx = 0.0
             rz = 0.0
+            ra = 0.0
             ux = 0.0
             uy = 0.0
             uz = 0.0
@@ -99,6 +126,12 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
                     rw = rho[j] * w
                     rx += rw * dx
                     rz += rw * dz
+                    if own_acceleration and kind[j] == FLUID:
+                        # -a_f . r_wf (g . r_wf is in rx, rz)
+                        adot = ace[0, j] * dx + ace[zr, j] * dz
+                        if three:
+                            adot += ace[1, j] * (yi - y[j])
+                        ra -= rw * adot
                     ux += vel[0, j] * w
                     uz += vel[zr, j] * w
                     if three:
@@ -110,7 +143,7 @@ def make_adami_walls(config: SolverConfig, grid: Grid):
                 bx = body_vel[b, 0]
                 bz = body_vel[b, 1]
             if wsum > 0.0:
-                p = (psum + gx * rx + gz * rz) / wsum
+                p = (psum + gx * rx + gz * rz + ra) / wsum
                 p = max(p, 0.0)
                 rho[i] = rho0 * (p * inv_b + 1.0) ** inv_gamma
                 if no_slip:

@@ -107,6 +107,22 @@ def test_float32_hydrostatic(tmp_path_factory):
     assert abs(_metric(rec, "pressure_error")["error"]) <= 0.02
 
 
+def test_adami_walls_with_the_fluids_own_acceleration_hold_the_hydrostatic_tank(tmp_path_factory):
+    """At rest the fluid's acceleration is zero, so the extrapolation that carries it to
+    the wall (`wall_pressure = fluid_acceleration`, sph.walls) is Adami's hydrostatic one:
+    the tank's pressure within the same tolerance as the DBC run, with no fluid through
+    the walls."""
+    out, rec = _run(tmp_path_factory, "hydrostatic", "tank", end_time=0.4,
+                    sets={"wall": "adami", "wall_pressure": "fluid_acceleration"})
+    assert rec["stable"], rec["cause"]
+    assert "adami_walls" in rec["stages"]
+    assert rec["parameters"]["solver_parameters"]["wall_pressure"] == "fluid_acceleration"
+    m = _metric(rec, "pressure_error")
+    print(f"hydrostatic tank, Adami walls with the fluid's acceleration: pressure error {m['error']:+.3%}")
+    assert abs(m["error"]) <= 0.02
+    assert rec["monitors"]["max_through_wall"] == 0
+
+
 # SPH's H4 (the gauge nearest the impact) sits on the tolerance: RMS 0.050 H on the
 # machine of 2026-12-13 and 0.0503 H on that of 2026-12-15 with the same code (the old
 # commit d9e4025 rerun there gives 0.05026 too): fastmath sums in another order on

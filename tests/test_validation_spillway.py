@@ -11,7 +11,10 @@ crest flow -7.0 % of the WES rating q = 2.18 He^1.5 at the measured energy head 
 issue 4 asks 3 %); the jump toe +3.6 % of the basin length from the momentum balance.
 The crest deficit shrinks with resolution (full matrix, same 4 s: d1 / 4 -5.5 %, coarse,
 5 particles across d1, -4.9 %), so at ci the 5 % bound on the crest flow is a strict
-xfail with these figures.
+xfail with these figures. Since 2026-12-24 the scene's Adami walls carry each fluid
+neighbour's own acceleration to the wall (`wall_pressure = fluid_acceleration`,
+sph.walls: the water turns over the crest at 2-3 g): the crest flow -6.9 % (counted
+-6.3 %) against -7.6 % with the hydrostatic extrapolation the same day.
 """
 from __future__ import annotations
 
@@ -80,7 +83,9 @@ def test_crest_and_toe_carry_the_same_flow(chute):
 
 @pytest.mark.xfail(strict=True, reason=(
     "known failure (issue 4 stays open): at ci (3 particles across d1) the crest passes "
-    "7.0 % less than the WES rating at its measured head; 4.9 % less at coarse (5 across d1)"))
+    "6.9 % less than the WES rating at its measured head (2026-12-24, with the wall "
+    "pressure's curvature term; 7.6 % less without); 4.9 % less at coarse (5 across d1, "
+    "2026-12-15, without)"))
 def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
     m = chute["metrics"]["Q_crest"]
     assert abs(m["error"]) <= 0.05, f"Q_crest {m['error']:+.2%} of the rating"

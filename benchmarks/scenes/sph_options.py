@@ -16,12 +16,18 @@ import math
 
 from benchmarks.scenes.params import Param, SceneError
 from sph.config import (ConfigError, DensityDiffusion, Integrator, Kernel, SolverConfig,
-                        Viscosity, Wall)
+                        Viscosity, Wall, WallPressure)
 
 
 def _values(enum) -> tuple[str, ...]:
     return tuple(e.value for e in enum)
 
+
+# Adami walls for water that turns along curved walls (an ogee crest, a gate's round lip):
+# each fluid neighbour's own acceleration carries its pressure to the wall (the curvature
+# term of the wall-normal pressure gradient, sph.walls); the scenes with such walls take
+# it as their SPH default
+CURVED_FLOW_WALLS = {"wall_pressure": WallPressure.FLUID_ACCELERATION.value}
 
 SPH_PARAMS: tuple[Param, ...] = (
     Param("kernel", str, Kernel.WENDLAND_C2.value, doc="smoothing kernel", choices=_values(Kernel)),
@@ -43,6 +49,10 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("wall", str, Wall.DBC.value, doc="wall condition", choices=_values(Wall)),
     Param("no_slip", bool, True, doc="Adami walls: no-slip (the wall's extrapolated velocity in the "
           "viscous terms) or free slip (false)"),
+    Param("wall_pressure", str, WallPressure.HYDROSTATIC.value, doc="Adami walls: the pressure "
+          "gradient that carries the fluid's pressure to a wall particle: gravity alone (Adami "
+          "et al. 2012 eq. 27 for a fixed wall) or each fluid neighbour's own acceleration (the "
+          "curvature term of flow along a curved wall; sph.walls)", choices=_values(WallPressure)),
     Param("float32", bool, False, doc="single-precision particle arrays"),
     Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
           "length in held depths (sph.open_boundaries); 0: none", lo=0.0, hi=20.0),
@@ -68,7 +78,7 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
         "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "no_slip",
-        "float32", "outlet_sponge")}
+        "wall_pressure", "float32", "outlet_sponge")}
     dim, width = 2, 0.0
     if options.get("width3d", 0.0) > 0.0:
         ny = int(round(options["width3d"] / dp))

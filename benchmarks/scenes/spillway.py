@@ -45,6 +45,7 @@ from benchmarks.metrics import (Metric, continuity_balance, counted_flows, flow_
                                 storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
+from benchmarks.scenes.sph_options import CURVED_FLOW_WALLS
 from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
                                build_spillway_chute)
 
@@ -103,7 +104,13 @@ class SpillwayChute(Scene):
         return d["q_rating"] / d["d1_lossless"]
 
     def solver_defaults(self, solver: str, p) -> dict:
-        return {"viscosity": "laminar_sps", "wall": "adami"} if solver == "sph" else {}
+        """SPH: laminar + SPS, Adami walls that carry each fluid neighbour's own
+        acceleration to the wall (sph.walls): the flow turns over the crest at 2-3 g of
+        centripetal acceleration, where the hydrostatic extrapolation pushes the first
+        fluid row off the crest."""
+        if solver != "sph":
+            return {}
+        return {"viscosity": "laminar_sps", "wall": "adami", **CURVED_FLOW_WALLS}
 
     def build_geometry(self, p, out_dir: Path | None):
         return build_spillway_chute(hd=p["hd"], head=p["head"] or None, crest_height=p["crest_height"],
