@@ -35,7 +35,8 @@ def test_ci_matrix_keeps_its_runs_and_lists_what_cannot_run():
                    "dam-break-janosi-openfoam-ci", "hydraulic-jump-case-5-sph-ci", "hydraulic-jump-case-5-openfoam-ci",
                    "hydraulic-jump-case-5-sph-ci-tank-adami", "hydraulic-jump-case-5-openfoam-ci-tank",
                    "hydraulic-jump-case-5-sph-ci-tank-dbc", "hydraulic-jump-case-10-openfoam-ci-toe-state-sst",
-                   "spillway-chute-vattenfall-sph-ci", "spillway-chute-vattenfall-openfoam-ci"]
+                   "spillway-chute-vattenfall-sph-ci", "spillway-chute-vattenfall-sph-ci-4-per-d1",
+                   "spillway-chute-vattenfall-openfoam-ci"]
     planned = {(p.scene, p.preset, p.solver) for p in m.planned}
     assert ("dam-break", "janosi", "openfoam") not in planned  # runs now (foam_cases/gate.py)
     assert not any(p[0] == "spillway-chute" for p in planned)  # runs now (staircase mesh)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from benchmarks.uncertainty import window_mean
 from ci_runs import ci_run
 from geometry.series import read_series
 
@@ -113,3 +114,58 @@ def test_jump_on_the_basin_where_the_momentum_balance_puts_it(chute):
     m = chute["metrics"]["jump_toe"]
     err = "no position" if m["error"] is None else f"{m['error']:+.2%} of the basin"
     assert m["passed"], f"jump toe {m['value']} m vs {m['reference']} m ({err})"
+
+
+# ------------------------------------------ the same chute at 4 particles across d1
+
+RUN_4 = "spillway-chute-vattenfall-sph-ci-4-per-d1"
+CI_TOLERANCE = 0.05  # issue 4: the ci runs assert the flow and d2 within 5 %
+
+
+@pytest.fixture(scope="module")
+def chute4_run():
+    """The ci matrix's SPH chute at dp = d1 / 4 = 6.77 mm (4 s, last 1.5 s): (folder, summary)."""
+    return ci_run(RUN_4)
+
+
+@pytest.fixture(scope="module")
+def chute4(chute4_run):
+    return chute4_run[1]
+
+
+def test_crest_flow_within_5_percent_of_the_wes_rating_at_4_across(chute4):
+    """Issue 4's ci-level flow criterion for the chute, at 4 particles across d1: the
+    crest flow within 5 % of the WES rating q = 2.18 He^1.5 at the measured energy head,
+    both as sampled (the kernel-interpolated flux every output) and as counted (the
+    particles through the section every step), with the reservoir level held within 3 %.
+    Measured 2026-12-24 (the walls' curvature term, sph.walls), 1 / 2 numba threads:
+    -4.6 / -4.5 % sampled, -4.0 / -3.8 % counted, head +1.3 / +1.2 %; the 0.5 s means of
+    the window 0.0646-0.0648 m2/s; without the curvature term (2026-12-15) -5.5 %."""
+    assert chute4["stable"], chute4["cause"]
+    m = chute4["metrics"]
+    print(f"4 across d1: Q_crest {m['Q_crest']['error']:+.2%} (counted {m['Q_crest_count']['error']:+.2%}), "
+          f"head {m['head']['error']:+.2%}")
+    assert m["head"]["passed"], m["head"]
+    for name in ("Q_crest", "Q_crest_count"):
+        assert abs(m[name]["error"]) <= CI_TOLERANCE, (name, m[name])
+
+
+def test_basin_tailwater_within_5_percent_at_4_across(chute4_run):
+    """The d2 gauge on the basin (min(toe + 6 d_tail, end - d_tail)) within 5 % of the
+    tailwater the outlet holds (Bélanger's sequent depth of the lossless toe flow) as far
+    as the window can tell -- the bound is 5 % plus twice the window mean's batch-means
+    standard error, as the jump's ci d2 (tests/test_validation_jump.py): the gauge sits
+    about 4 d2 past the jump toe, where the roller's end still swings -- and the chute's
+    continuity within the common 2 %. Measured 2026-12-24, the same code on 1 and 2 numba
+    threads (round-off apart): d2 -3.4 / -6.4 %, standard error 2.9 / 2.3 % of d2; balance
+    -0.02 % of q; the jump toe +3.1 % of the basin."""
+    folder, s = chute4_run
+    m = s["metrics"]
+    _, t, cols = read_series(folder / "probes.csv")
+    wm = window_mean(t, cols["d2"], s["t_end"] - s["parameters"]["scene_parameters"]["window"])
+    bound = CI_TOLERANCE + 2.0 * wm.standard_error / m["d2"]["reference"]
+    print(f"4 across d1: d2 {m['d2']['error']:+.2%} (bound {bound:.2%}), chute balance "
+          f"{m['chute_balance']['value']:+.2%}, jump toe {m['jump_toe']['error']:+.2%} of the basin")
+    assert abs(m["d2"]["error"]) <= bound, m["d2"]
+    assert m["chute_balance"]["passed"], m["chute_balance"]
+    assert m["jump_toe"]["passed"], m["jump_toe"]
