@@ -30,14 +30,16 @@ The pressure gradient that carries p_f to the wall (``wall_pressure``):
   times g, so the hydrostatic extrapolation puts the crest's wall pressure a few hundred Pa
   too high one particle spacing in and pushes the first fluid row off the wall (measured:
   0.4 dp further from it than over a flat bed, which lowers the crest's discharge by
-  1.5 x 0.4 dp / He, 5 % at 9 mm). The viscous part of a_f is in it too: along a no-slip
+  1.5 x 0.4 dp / He, about 5 % at 9 mm). The viscous part of a_f is in it too: along a no-slip
   wall it is tangential and of order nu_t u / dp^2, about 1 m/s^2 at ci, a few Pa here.
 
 The pressure is clamped at p_w >= 0 (as DBC walls are kept at rho >= rho0: no suction
 that glues fluid to walls). With ``fluid_acceleration`` the clamp also bounds a loop:
 a fluid particle drawn toward the wall lowers the wall's pressure, which draws it
 further; unclamped (tried on the ci chute, 2026-12-24) the wall pressure ran down to
--B, where the inverted Tait equation gives rho_w = 0, within 3 s.
+-B, where the inverted Tait equation gives rho_w = 0, and the 4 s run died of a division
+by zero. Measured with the clamp (ci, 2026-12-24): the chute's crest flow -7.6 -> -6.9 %
+of the WES rating, the tank layout's gate (counted) -6.4 -> -5.1 % of q (README).
 
 Why it matters here: a DBC wall repels fluid from about 1.5 dp away, so a gate opening
 of a few dp loses a large part of its section (the thesis's gate flow came out 30-50 %
