@@ -39,7 +39,12 @@ a fluid particle drawn toward the wall lowers the wall's pressure, which draws i
 further; unclamped (tried on the ci chute, 2026-12-24) the wall pressure ran down to
 -B, where the inverted Tait equation gives rho_w = 0, and the 4 s run died of a division
 by zero. Measured with the clamp (ci, 2026-12-24): the chute's crest flow -7.6 -> -6.9 %
-of the WES rating, the tank layout's gate (counted) -6.4 -> -5.1 % of q (README).
+of the WES rating, the tank layout's gate (counted) -6.4 -> -5.1 % of q; but the tank
+layouts of cases 8-10 (ci) and of case 5 at 6 particles across the gate went unstable
+(density deviation 0.11-0.39 at 0.4-1.7 s, mostly on the gate's upstream face, where the
+tank's surface meets it): a spike of a_f is a spike of p_w, and the loop also runs the
+other way (a particle pushed off the wall raises the wall's pressure). Only the chute
+uses it (README).
 
 Why it matters here: a DBC wall repels fluid from about 1.5 dp away, so a gate opening
 of a few dp loses a large part of its section (the thesis's gate flow came out 30-50 %

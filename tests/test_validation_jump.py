@@ -165,8 +165,9 @@ def tank_flows():
 # why not the held outlet). Measured 2026-12-15 (5 s runs, last 2 s): Adami -5.3 %, DBC
 # -42 %; 2026-12-22: Adami -7.3 % and -6.1 % (5 s, last 2.5 s; two machines), DBC -43.8 %
 # and -41.8 % (3 s, last 1.5 s, held outlet); 2026-12-24: DBC over the weir -45.0 %;
-# Adami with the wall pressure's curvature term (the tank layout's default since
-# 2026-12-24, sph.walls) -5.9 % (counted -5.1 %; before it -5.4 / -6.4 %). The
+# Adami with the wall pressure's curvature term (`wall_pressure=fluid_acceleration`,
+# sph.walls; not this layout's default: cases 8-10 went unstable with it) -5.9 %
+# (counted -5.1 %; the hydrostatic extrapolation the same day -5.4 / -6.4 %). The
 # ci tolerance on the Adami flow is 8 %: the gap is 4 particles across, the level inlet
 # holds the tank within +-1 cm (0.377 m), and interFoam on the same geometry passes -7.2 %
 # of q (tests/test_foam_tank.py: the lossless head drives a few per cent more than a real

@@ -95,7 +95,6 @@ from benchmarks.metrics import (Metric, ap_statistics, bore_speed, continuity_ba
                                 velocity_decay_rate)
 from benchmarks.scenes.base import G, Scene, Series
 from benchmarks.scenes.params import Param, fail
-from benchmarks.scenes.sph_options import CURVED_FLOW_WALLS
 from geometry.hydraulic_jump import build_hydraulic_jump, gate_flow
 from geometry.probes import VelocityProfile
 
@@ -218,17 +217,17 @@ class HydraulicJump(Scene):
         return self.flow(p)[2] / self.reference_length(p)
 
     def solver_defaults(self, solver: str, p) -> dict:
-        """SPH (issue 4): laminar + SPS turbulence and walls that do not throttle the flow;
-        in the tank layout they carry the fluid's own acceleration to the wall, as the
-        water turns under the gate's round lip (sph.walls).
+        """SPH (issue 4): laminar + SPS turbulence and walls that do not throttle the flow
+        (Adami's hydrostatic extrapolation: with the fluid's own acceleration, sph.walls,
+        the tank layouts of cases 8-10 and case 5 at 6 across the gate went unstable,
+        2026-12-24, README).
         interFoam: maxCo = maxAlphaCo = 1 (OpenFOAM's damBreak tutorial's). At 0.5 the
         jump's step was held by the air over the roller (6-7.5 m/s against 3.6 m/s in the
         water; the interface Courant number stayed under 0.45): case 5 at ci took 6,967
         steps for 5 s, 2,678 at 1.0, with d1 at the toe 0.0446 / 0.0467 m and d2, Q_down
         within the 5 s window's run-to-run spread (2026-12-22, README)."""
         if solver == "sph":
-            walls = CURVED_FLOW_WALLS if p.get("layout") == "tank" else {}  # the gate's round lip
-            return {"viscosity": "laminar_sps", "wall": "adami", **walls}
+            return {"viscosity": "laminar_sps", "wall": "adami"}
         return {"max_co": 1.0} if solver == "openfoam" else {}
 
     def mesh_bands(self, p) -> tuple[float | None, float | None]:

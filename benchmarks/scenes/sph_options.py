@@ -23,10 +23,10 @@ def _values(enum) -> tuple[str, ...]:
     return tuple(e.value for e in enum)
 
 
-# Adami walls for water that turns along curved walls (an ogee crest, a gate's round lip):
-# each fluid neighbour's own acceleration carries its pressure to the wall (the curvature
-# term of the wall-normal pressure gradient, sph.walls); the scenes with such walls take
-# it as their SPH default
+# Adami walls for water that turns along a curved wall (the ogee crest): each fluid
+# neighbour's own acceleration carries its pressure to the wall (the curvature term of
+# the wall-normal pressure gradient, sph.walls); the spillway chute takes it as its SPH
+# default (not the jump's tank layout: unstable there at higher heads, README)
 CURVED_FLOW_WALLS = {"wall_pressure": WallPressure.FLUID_ACCELERATION.value}
 
 SPH_PARAMS: tuple[Param, ...] = (
