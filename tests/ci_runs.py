@@ -19,6 +19,8 @@ import pytest
 from benchmarks.matrix import load
 from benchmarks.matrix_make import MAKE_DIR, generate
 from benchmarks.summary import read_summary
+from benchmarks.uncertainty import window_mean
+from geometry.series import read_series
 
 ROOT = Path(__file__).resolve().parent.parent
 MATRIX = "ci"
@@ -45,3 +47,15 @@ def ci_run(run_id: str) -> tuple[Path, dict]:
         pytest.fail(f"ci run {run_id} left no summary (make exit {proc.returncode}; "
                     f"log {log}):\n" + "\n".join(tail + proc.stderr.splitlines()[-5:]), pytrace=False)
     return out / run_id, read_summary(out / run_id)
+
+
+def window_bound(folder: Path, summary: dict, name: str, tolerance: float):
+    """(bound, standard error / reference, WindowMean) for a run's window-mean metric
+    `name` (a probe column): the tolerance plus twice the window mean's batch-means
+    standard error (`benchmarks.uncertainty`) relative to the metric's reference -- the
+    run agrees with the reference within the tolerance as far as its window can tell."""
+    m = summary["metrics"][name]
+    _, t, cols = read_series(folder / "probes.csv")
+    wm = window_mean(t, cols[name], summary["t_end"] - summary["parameters"]["scene_parameters"]["window"])
+    se = wm.standard_error / m["reference"]
+    return tolerance + 2.0 * se, se, wm

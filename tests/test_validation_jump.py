@@ -30,8 +30,7 @@ import numpy as np
 import pytest
 
 from benchmarks.matrix import load, spec_of
-from benchmarks.uncertainty import window_mean
-from ci_runs import ci_run
+from ci_runs import ci_run, window_bound
 from jump_checks import assert_wall_jet_decays
 from geometry.series import read_series
 
@@ -76,11 +75,7 @@ def test_case5_outflow_and_tailwater_within_ci_tolerance(case5_run, name):
     must agree with the reference within 5 % as far as its window can tell."""
     folder, s = case5_run
     m = s["metrics"][name]
-    _, t, cols = read_series(folder / "probes.csv")
-    t0 = s["t_end"] - s["parameters"]["scene_parameters"]["window"]
-    wm = window_mean(t, cols[name], t0)
-    se = wm.standard_error / m["reference"]
-    bound = CI_TOLERANCE + 2.0 * se
+    bound, se, wm = window_bound(folder, s, name, CI_TOLERANCE)
     print(f"{name}: {m['value']:.4f} against {m['reference']:.4f} ({m['error']:+.2%}); "
           f"window standard error {se:.2%}, batch means {', '.join(f'{b:.4f}' for b in wm.batch_means)}")
     assert abs(m["error"]) <= bound, f"{name} {m['error']:+.2%} outside {CI_TOLERANCE:.0%} + 2 SE = {bound:.2%}"

@@ -21,8 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from benchmarks.uncertainty import window_mean
-from ci_runs import ci_run
+from ci_runs import ci_run, window_bound
 from geometry.series import read_series
 
 pytestmark = pytest.mark.slow
@@ -161,9 +160,7 @@ def test_basin_tailwater_within_5_percent_at_4_across(chute4_run):
     -0.02 % of q; the jump toe +3.1 % of the basin."""
     folder, s = chute4_run
     m = s["metrics"]
-    _, t, cols = read_series(folder / "probes.csv")
-    wm = window_mean(t, cols["d2"], s["t_end"] - s["parameters"]["scene_parameters"]["window"])
-    bound = CI_TOLERANCE + 2.0 * wm.standard_error / m["d2"]["reference"]
+    bound, _, _ = window_bound(folder, s, "d2", CI_TOLERANCE)
     print(f"4 across d1: d2 {m['d2']['error']:+.2%} (bound {bound:.2%}), chute balance "
           f"{m['chute_balance']['value']:+.2%}, jump toe {m['jump_toe']['error']:+.2%} of the basin")
     assert abs(m["d2"]["error"]) <= bound, m["d2"]

@@ -23,12 +23,6 @@ def _values(enum) -> tuple[str, ...]:
     return tuple(e.value for e in enum)
 
 
-# Adami walls for water that turns along a curved wall (the ogee crest): each fluid
-# neighbour's own acceleration carries its pressure to the wall (the curvature term of
-# the wall-normal pressure gradient, sph.walls); the spillway chute takes it as its SPH
-# default (not the jump's tank layout: unstable there at higher heads, README)
-CURVED_FLOW_WALLS = {"wall_pressure": WallPressure.FLUID_ACCELERATION.value}
-
 SPH_PARAMS: tuple[Param, ...] = (
     Param("kernel", str, Kernel.WENDLAND_C2.value, doc="smoothing kernel", choices=_values(Kernel)),
     Param("h_factor", float, math.sqrt(2.0), doc="h / dp", lo=1.0, hi=3.0),

@@ -45,7 +45,6 @@ from benchmarks.metrics import (Metric, continuity_balance, counted_flows, flow_
                                 storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import Scene, Series
 from benchmarks.scenes.params import Param, fail
-from benchmarks.scenes.sph_options import CURVED_FLOW_WALLS
 from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
                                build_spillway_chute)
 
@@ -110,7 +109,7 @@ class SpillwayChute(Scene):
         fluid row off the crest."""
         if solver != "sph":
             return {}
-        return {"viscosity": "laminar_sps", "wall": "adami", **CURVED_FLOW_WALLS}
+        return {"viscosity": "laminar_sps", "wall": "adami", "wall_pressure": "fluid_acceleration"}
 
     def build_geometry(self, p, out_dir: Path | None):
         return build_spillway_chute(hd=p["hd"], head=p["head"] or None, crest_height=p["crest_height"],
