@@ -347,7 +347,7 @@ def balance_flows(t, columns, sections, t0: float) -> tuple[dict[str, float], st
     Why the integrated volumes where they exist: the stored volume changes by exactly
     integral (Q_in - Q_out) dt over the window, which the integrated volumes give to the
     solver's own bookkeeping, while flux samples every output interval alias the
-    fluctuations of a wavy tailwater (measured on the interFoam ci jump, README)."""
+    fluctuations of a wavy tailwater (measured on the interFoam ci jump, docs/jump-and-chute.md)."""
     volumes = [columns.get(f"{name}:volume") for name in sections]
     if all(v is not None for v in volumes):
         return {name: counted_flow_rate(t, v, t0) for name, v in zip(sections, volumes)}, "counted"

@@ -54,7 +54,7 @@ time step (dt ~ 5e-4 s), so the diagonal of the penalized cells is K to 0.2 %; t
 Darcy estimate of the leak under the Janosi column (h = 0.15 m, s = 0.01 m) is
 rho_w g h / (K s) = 1.5e-4 m/s. Measured (gate held shut 0.1 s, ci mesh): 1.4e-6 m^2
 per metre of width enters the gate's upstream cell column, nothing measurable
-(1e-9 m^2) crosses it (tests/test_foam_gate.py, README)."""
+(1e-9 m^2) crosses it (tests/test_foam_gate.py, docs/openfoam.md)."""
 
 TOPO_SET = "system/topoSetDict"
 FV_OPTIONS = "constant/fvOptions"

@@ -24,8 +24,7 @@ recombination, which gives hexahedra (prisms where a triangle survives):
 * unstructured (`MeshStyle.UNSTRUCTURED`, any other polygon): Frontal-Delaunay for
   quads with recombination.
 
-interFoam v1912 and non-orthogonal meshes (measured 2026-12-15, see README, OpenFOAM
-side):
+interFoam v1912 and non-orthogonal meshes (measured 2026-12-15, see docs/openfoam.md):
 
 * with ``corrected`` snGrad / laplacian schemes a tank at rest on gmsh's unstructured
   quads (cell 0.02 m, non-orthogonality up to 35 degrees, the level on a mesh line)

@@ -1,7 +1,6 @@
 """Staircase (orthogonal) version of a domain with a curved bed or ceiling, on a Cartesian grid.
 
-interFoam v1912 blows up on non-orthogonal cells under a free surface (README, OpenFOAM
-side), so a curved crest, a sloping chute or a round gate lip cannot be meshed with
+interFoam v1912 blows up on non-orthogonal cells under a free surface (docs/openfoam.md), so a curved crest, a sloping chute or a round gate lip cannot be meshed with
 body-following quads. The staircase keeps every cell a rectangle: the fluid domain (a
 `ColumnDomain`: vertical ends, a bed below -- the spillway's crest and chute -- and a
 ceiling above -- a flat top, or the jump tank's top and the round-lipped gate hanging
@@ -37,7 +36,7 @@ U and p_rgh are set per cell centre, as on the bed mesh.
 What it costs: a curved wall is displaced by up to half a cell normal to itself (area-
 preserving on average, since a cell is solid exactly when its centre is outside), the
 crest is a flat tread a few cells wide instead of the WES curve (the flow over it is
-then that of a slightly broad-crested, stepped weir, measured in the README), and the
+then that of a slightly broad-crested, stepped weir, measured in docs/openfoam.md), and the
 round lip a stepped one whose lowest tread is the opening's exact height.
 """
 from __future__ import annotations

@@ -14,9 +14,22 @@ cAlpha 0, at 0.0165 s without gravity, at 0.046 s with air as dense as water (su
 tension alone), and interIsoFoam's own damBreak at 0.003 s; icoFoam's cavity with its
 points moved by 5 % (non-orthogonality max 6.8 degrees) runs. That is: the installed
 VOF solvers fail on non-orthogonal cells under a free surface, independently of
-spillbench's set-up (README, OpenFOAM side).
+spillbench's set-up (docs/openfoam.md).
+
+`--shear S` instead moves every point by x += S y (a uniform shear, every cell the same
+parallelogram, non-orthogonality atan(S) everywhere). Measured 2026-12-24 (same build):
+S = 0.05 (2.86 degrees) blows the tutorial up at t = 0.0032 s (max Co 0.11, 2.5, 1.6e7 in
+its first three steps); by hand on the same sheared mesh, with the box closed (the
+atmosphere a wall): water alone stays at rest (max Co 3e-17 after 26 steps), water under
+air with a flat interface on a mesh line blows up in 4 steps (max Co 0.03, 1.2, 547;
+after one step of 1 ms the first air row moves up at 15 m/s in every other cell, a
+checkerboard), the same orthogonal stays at rest (max Co 3e-6), and so does neither
+uncorrected schemes, CrankNicolson, outer correctors with the momentum predictor, nor
+a 10 times smaller time step: the two-phase pressure-velocity coupling of this build is
+unstable on any non-orthogonal cell at the interface.
 
     python scripts/foam_perturbed_dambreak.py --out /tmp/db --move 0.01
+    python scripts/foam_perturbed_dambreak.py --out /tmp/db --move 0 --shear 0.05
 """
 from __future__ import annotations
 
@@ -37,6 +50,14 @@ TUTORIAL = Path("/usr/share/doc/openfoam-examples/examples/multiphase/interFoam/
                 "damBreak/damBreak")
 
 
+def write_points(path: Path, pts: np.ndarray) -> None:
+    """Replace the point list of an ASCII polyMesh/points file, keeping its header."""
+    text = path.read_text()
+    start = re.search(r"\n(\d+)\n\(", text)
+    body = "\n".join(f"({x:.12g} {y:.12g} {z:.12g})" for x, y, z in pts)
+    path.write_text(text[:start.start()] + f"\n{len(pts)}\n(\n{body}\n)\n")
+
+
 def move_points(case: Path, fraction: float, seed: int = 1) -> None:
     """Move the interior points in x and y by up to `fraction` of the x cell size."""
     path = case / "constant" / "polyMesh" / "points"
@@ -52,10 +73,15 @@ def move_points(case: Path, fraction: float, seed: int = 1) -> None:
         for axis in (0, 1):  # no move normal to the outer boundary
             if not (abs(p[axis] - lo[axis]) < 1e-9 or abs(p[axis] - hi[axis]) < 1e-9):
                 p[axis] += d[axis]
-    text = path.read_text()
-    start = re.search(r"\n(\d+)\n\(", text)
-    body = "\n".join(f"({x:.12g} {y:.12g} {z:.12g})" for x, y, z in out)
-    path.write_text(text[:start.start()] + f"\n{len(out)}\n(\n{body}\n)\n")
+    write_points(path, out)
+
+
+def shear_points(case: Path, shear: float) -> None:
+    """Move every point by x += shear * y (a uniform shear of the whole mesh)."""
+    path = case / "constant" / "polyMesh" / "points"
+    pts = np.asarray(read_foam_file(path)[None], float).reshape(-1, 3)
+    pts[:, 0] += shear * pts[:, 1]
+    write_points(path, pts)
 
 
 def run(case: Path, *args: str) -> subprocess.CompletedProcess:
@@ -66,6 +92,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, required=True, help="case folder (replaced)")
     ap.add_argument("--move", type=float, default=0.01, help="largest move / cell size")
+    ap.add_argument("--shear", type=float, default=0.0, help="x += shear * y for every point")
     ap.add_argument("--end", type=float, default=0.05, help="end time [s]")
     a = ap.parse_args()
     if not TUTORIAL.is_dir():
@@ -76,6 +103,8 @@ def main() -> int:
     run(a.out, "blockMesh")
     if a.move > 0:
         move_points(a.out, a.move)
+    if a.shear:
+        shear_points(a.out, a.shear)
     shutil.copy(a.out / "0" / "alpha.water.orig", a.out / "0" / "alpha.water")
     run(a.out, "setFields")
     run(a.out, "foamDictionary", "-entry", "endTime", "-set", str(a.end), "system/controlDict")

@@ -44,7 +44,7 @@ layouts of cases 8-10 (ci) and of case 5 at 6 particles across the gate went uns
 (density deviation 0.11-0.39 at 0.4-1.7 s, mostly on the gate's upstream face, where the
 tank's surface meets it): a spike of a_f is a spike of p_w, and the loop also runs the
 other way (a particle pushed off the wall raises the wall's pressure). Only the chute
-uses it (README).
+uses it (docs/jump-and-chute.md).
 
 Why it matters here: a DBC wall repels fluid from about 1.5 dp away, so a gate opening
 of a few dp loses a large part of its section (the thesis's gate flow came out 30-50 %

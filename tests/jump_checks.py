@@ -8,7 +8,7 @@ def assert_wall_jet_decays(metrics: dict) -> None:
     must fall downstream of the toe (decay constant > 0) and, ten d1 past it, lie
     between the tailwater's mean velocity (q / d2 over v1 = q / d1: d1 / d2, which no
     profile's maximum can be below) and v1. Chanson's (2010) exp(-0.28) = 0.756 and
-    k = 0.028 are reported, not held: the ci runs' figures are in README (the thesis's
+    k = 0.028 are reported, not held: the ci runs' figures are in docs/jump-and-chute.md (the thesis's
     SPH decayed too fast)."""
     k, at10 = metrics["vmax_decay"]["value"], metrics["vmax_10d1"]["value"]
     floor = metrics["d1_at_toe"]["value"] / metrics["d2"]["value"]

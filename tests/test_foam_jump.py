@@ -189,7 +189,7 @@ def test_case5_supercritical_to_subcritical(case5):
     # The jet's depth where the roller begins: a supercritical stream on a horizontal bed
     # thickens under friction, so not below the inflow depth (0.036 m; 5 %: the profile's
     # half-mass depth on the mesh) nor above the flume's 0.0444 m + 10 %. The ci jet barely
-    # thickens (d1 0.037-0.040 m, 10-17 % under the flume's; README, "The jet at the toe").
+    # thickens (d1 0.037-0.040 m, 10-17 % under the flume's; docs/validation.md, "The jet at the toe").
     d1 = case5["metrics"]["d1_at_toe"]
     print(f"d1 at the toe {d1['value']:.4f} m ({d1['error']:+.1%} of the flume's)")
     assert 0.95 * CASE5.gate_opening <= d1["value"] <= 1.10 * d1["reference"], d1

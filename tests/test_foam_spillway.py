@@ -12,8 +12,8 @@ and the ci run against the WES crest rating.
 * OpenFOAM needed, slow: the ci run (3 cells across d1, 4 s, last 1.5 s) on the
   staircase: stable with the head within 3 %; its crest flow rate against the WES
   rating q = C He^1.5 (5 %) is a strict xfail with the measured figure (the bed-
-  following mesh blows up within the first steps on interFoam v1912, see README,
-  OpenFOAM side).
+  following mesh blows up within the first steps on interFoam v1912, see
+  docs/openfoam.md).
 """
 from __future__ import annotations
 

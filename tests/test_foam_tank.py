@@ -5,7 +5,7 @@ The flume's gate has a semicircular lip 0.3 m across (`benchmarks.scenes.hydraul
 a curved wall until 2026-12-22) the lip's downstream end left cells of 1/50 a regular
 cell's volume and 81-degree non-orthogonal faces, and interFoam v1912 blew up in its second
 step (max Co 114, 10^6 m/s beside the lip: the solver fails on non-orthogonal cells
-under a free surface, README). The staircase mesher (`foam_cases.staircase`) now takes
+under a free surface, docs/openfoam.md). The staircase mesher (`foam_cases.staircase`) now takes
 a ceiling as well as a bed: cells whose centre lies inside the gate are solid, the lip
 is a stepped one whose lowest tread is the opening's exact height, and the gate's
 faces lie on grid lines.

@@ -220,12 +220,12 @@ class HydraulicJump(Scene):
         """SPH (issue 4): laminar + SPS turbulence and walls that do not throttle the flow
         (Adami's hydrostatic extrapolation: with the fluid's own acceleration, sph.walls,
         the tank layouts of cases 8-10 and case 5 at 6 across the gate went unstable,
-        2026-12-24, README).
+        2026-12-24, docs/jump-and-chute.md).
         interFoam: maxCo = maxAlphaCo = 1 (OpenFOAM's damBreak tutorial's). At 0.5 the
         jump's step was held by the air over the roller (6-7.5 m/s against 3.6 m/s in the
         water; the interface Courant number stayed under 0.45): case 5 at ci took 6,967
         steps for 5 s, 2,678 at 1.0, with d1 at the toe 0.0446 / 0.0467 m and d2, Q_down
-        within the 5 s window's run-to-run spread (2026-12-22, README)."""
+        within the 5 s window's run-to-run spread (2026-12-22, docs/validation.md)."""
         if solver == "sph":
             return {"viscosity": "laminar_sps", "wall": "adami"}
         return {"max_co": 1.0} if solver == "openfoam" else {}
