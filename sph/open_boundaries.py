@@ -107,7 +107,8 @@ from sph.kernels import make_kernel
 from sph.neighbours import Grid, make_row_walk
 from sph.open_boundary_specs import (BAND, DEPTH, FAR, FLOW, FLUID, INLET, LENGTH, LEVEL_MODE,
                                     LEVEL_WAVE_TIMES, MEAN, MEAN_FIXED, NX, NZ, OUTLET, P0X,
-                                    P0Z, RELAX_WAVE_TIMES, SPEED, SURFACE, TX, TZ)
+                                    P0Z, RELAX_WAVE_TIMES, SPEED, SPEED_FILTER_CROSSINGS, SURFACE,
+                                    TX, TZ)
 from sph.probes import kernel_marginal_table, marginal_at
 from sph.sps import sps_rows
 
@@ -222,7 +223,22 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
         segment, W1 the kernel's 1D marginal, as the depth gauges), u_f = q / d: a count
         of the particles in the band instead jumped by a whole lattice column as the
         flow passed (2.83 columns at 3 dp across d1), and the inlet speed of the
-        Vattenfall reservoir swung between 0 and 0.34 m/s."""
+        Vattenfall reservoir swung between 0 and 0.34 m/s.
+
+        The boundary's speed follows U through a first-order filter,
+            U_b += dt / T_f (U - U_b),     T_f = 8 tau,     tau = band / sqrt(g H),
+        tau the time a long wave takes from the segment to the measuring line
+        (`SPEED_FILTER_CROSSINGS`). Set directly, U closes a loop of gain about one
+        (Flather's impedance: a piston step dU raises the level at the line by
+        H dU / sqrt(g H), which returns -dU) with a delay of order tau, which rings
+        unless the fluid damps it: the Vattenfall reservoir at dp 5.4 and 4.9 mm (not at
+        6.0 mm and above) rang at the inlet (the water next to the buffer at 0.05-0.13 m/s
+        rms against 0.01, the buffer's speed 0.07-0.31 m/s within 0.1 s, the depth there
+        +-1.5 cm) and the reservoir sagged 6 mm under its held level; with half of
+        Flather's gain it stayed calm (0.011-0.015 m/s) but reflects a third of a long
+        wave; with T_f = 2 tau the ringing came back after 2 s. T_f = 8 tau (70 ms there,
+        150 ms at the jump's ci outlet) kept it calm (0.009-0.011 m/s) and still passes
+        the reservoir's seiche (1.1 s: 93 % of Flather's response)."""
         nin = inlets.shape[0]
         flux = np.zeros(nin)
         column = np.zeros(nin)
@@ -258,8 +274,9 @@ def make_open_boundaries(config: SolverConfig, grid: Grid):
                 relax = min(dt * sqrt_g / (RELAX_WAVE_TIMES * math.sqrt(held)), 1.0)
                 inlets[b, MEAN] += relax * (flux[b] / column[b] - inlets[b, MEAN])
             depth = column[b] * inv_rho0 * inv_width
-            u = inlets[b, MEAN] + side * sqrt_g / math.sqrt(held) * (held - depth)
-            inlets[b, SPEED] = max(u, 0.0)
+            u = max(inlets[b, MEAN] + side * sqrt_g / math.sqrt(held) * (held - depth), 0.0)
+            follow = min(dt * sqrt_g * math.sqrt(held) / (SPEED_FILTER_CROSSINGS * inlets[b, BAND]), 1.0)
+            inlets[b, SPEED] += follow * (u - inlets[b, SPEED])
 
     sponge_on = config.outlet_sponge > 0.0
     sponge_length = config.outlet_sponge

@@ -17,7 +17,8 @@ FLUID, INLET, OUTLET = 0, 3, 4
 FAR = 1.0e30  # a removed particle is moved here: outside every grid
 NO_LEVEL = -1.0e30
 
-# columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets)
+# columns of the inlet / outlet spec arrays (SPEED is updated in place for level inlets
+# and held outlets, starting at MEAN)
 # MEAN: the slow mean normal speed of the fluid at a level inlet / held outlet (Flather's
 # external velocity, see `level_speeds`)
 # MEAN_FIXED: 1 keeps MEAN at its given value (a held outlet whose flow is known)
@@ -25,6 +26,7 @@ P0X, P0Z, NX, NZ, TX, TZ, LENGTH, DEPTH, SPEED, SURFACE, LEVEL_MODE, BAND, MEAN,
 N_COLUMNS = 14
 RELAX_WAVE_TIMES = 40.0  # MEAN relaxes over this many sqrt(H / g) of the held depth H
 LEVEL_WAVE_TIMES = 4.0  # a flow inlet's band level follows the measured one over this many
+SPEED_FILTER_CROSSINGS = 8.0  # a level boundary's speed follows Flather's over this many band crossings of a long wave
 HELD, FLOW = 1.0, 2.0  # LEVEL_MODE of a level inlet / held outlet, of a flow inlet (0: fixed)
 
 
@@ -98,9 +100,9 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
                                     "flow inlet prescribes its speed (a level inlet its level)")
         p0, t, n, length = _frame(b.p0, b.p1, inside, "inlet")
         mode = HELD if level else FLOW if b.follow_level else 0.0
+        mean = _mean_speed(b.mean_speed, "inlet")  # a level inlet starts at its mean speed
         inl[k] = [p0[0], p0[1], n[0], n[1], t[0], t[1], length, layers * dp,
-                  0.0 if level else b.speed, b.surface, mode, band,
-                  _mean_speed(b.mean_speed, "inlet"), 0.0]
+                  mean if level else b.speed, b.surface, mode, band, mean, 0.0]
     out = np.zeros((len(outlets), N_COLUMNS))
     for k, b in enumerate(outlets):
         p0, t, n, length = _frame(b.p0, b.p1, inside, "outlet")
@@ -110,8 +112,9 @@ def spec_arrays(inlets, outlets, dp: float, layers: int, band: float, inside=Non
             raise OpenBoundaryError(f"outlet mean_fixed=True is not allowed with level={b.level!r}, "
                                     f"mean_speed={b.mean_speed!r}: it needs a held level and the "
                                     "speed q / level > 0")
-        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp, 0.0, level, mode, band,
-                  _mean_speed(b.mean_speed, "outlet"), 1.0 if b.mean_fixed else 0.0]
+        mean = _mean_speed(b.mean_speed, "outlet")  # a held outlet starts at its mean speed
+        out[k] = [p0[0], p0[1], -n[0], -n[1], t[0], t[1], length, layers * dp,
+                  mean if mode else 0.0, level, mode, band, mean, 1.0 if b.mean_fixed else 0.0]
     return inl, out
 
 

@@ -10,6 +10,7 @@ from sph.neighbours import make_grid
 from geometry.sponge import SPONGE_RATE
 from sph.open_boundaries import make_open_boundaries
 from sph.open_boundary_specs import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
+                                    SPEED_FILTER_CROSSINGS,
                                      Inlet, OpenBoundaryError, Outlet, buffer_particles,
                                      flux_consistent_speeds, hydrostatic_rho, lattice_rows,
                                      spec_arrays)
@@ -108,11 +109,13 @@ def test_pass_reports_full_arrays_instead_of_writing_past_them():
 @pytest.mark.parametrize("fixed", [False, True])
 @pytest.mark.parametrize("depth_factor", [1.0, 1.5, 0.3])
 def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor, fixed):
-    """The column moves at Flather's radiation speed u_ext + sqrt(g / H) (d - H), with d
+    """The column moves toward Flather's radiation speed u_ext + sqrt(g / H) (d - H), with d
     the kernel column depth of the fluid on the line one support upstream (a lattice of
     water of depth depth_factor * H gives back that depth within half a spacing) and u_ext
     the slow mean of the fluid's speed u_f there, relaxed by dt / (RELAX_WAVE_TIMES sqrt(H / g))
-    -- or, with the flow known (mean_fixed), u_ext = mean_speed unchanged."""
+    -- or, with the flow known (mean_fixed), u_ext = mean_speed unchanged; starting at the
+    mean speed, it follows Flather's by dt / T_f in a pass, T_f = SPEED_FILTER_CROSSINGS
+    support / sqrt(g H) (the filter of `level_speeds`)."""
     level, u_fluid, u_mean = 0.1, 1.0, 0.4
     inl, out = specs(level=level, mean_speed=u_mean, mean_fixed=fixed)
     depth = depth_factor * level
@@ -129,7 +132,10 @@ def test_held_outlet_removes_arriving_fluid_and_recycles_its_column(depth_factor
     u_ext = u_mean if fixed else u_mean + DT * c / RELAX_WAVE_TIMES * (u_fluid - u_mean)
     assert out[0, MEAN] == pytest.approx(u_ext, rel=1e-6)
     flather = max(u_ext + c * (depth - level), 0.0)
-    assert s["vel"][0, 1] == pytest.approx(flather, abs=c * 0.5 * DP)
+    follow = DT * np.sqrt(9.81 * level) / (SPEED_FILTER_CROSSINGS * CONFIG.support)
+    assert 0.0 < follow < 1.0
+    assert s["vel"][0, 1] == pytest.approx(u_mean + follow * (flather - u_mean),
+                                           abs=follow * c * 0.5 * DP)
 
 
 def test_absorbing_layer_damps_only_the_velocity_along_a_held_outlet():
