@@ -39,6 +39,10 @@ CASES = [
       "channel_length=1.9"], "channel_length = 1.9"),  # the geometry's check: room for the weir
     (["run", "hydraulic-jump", "--solver", "openfoam", "--set", "jet_cell_factor=2"],
      "jet_cell_factor='2'"),
+    # the spillway geometry's own checks, before the resolution is derived from it
+    (["run", "spillway-chute", "--set", "crest_height=0.011"], "crest_height = 0.011"),
+    (["run", "spillway-chute", "--set", "reservoir_length=0.2"], "reservoir_length = 0.2"),
+    (["run", "spillway-chute", "--set", "reservoir_length=-1"], "reservoir_length='-1'"),
     (["matrix", "no-such-matrix"], "matrix='no-such-matrix'"),
 ]
 

@@ -44,7 +44,7 @@ from benchmarks.analytic import G, froude
 from benchmarks.metrics import (Metric, continuity_balance, counted_flows, flow_rate_mean,
                                 storage_rate, toe_position, toe_statistics)
 from benchmarks.scenes.base import Scene, Series
-from benchmarks.scenes.params import Param, fail
+from benchmarks.scenes.params import Param, SceneError, fail
 from geometry.spillway import (DEFAULT_C, DEFAULT_CREST_HEIGHT, DEFAULT_HD, DEFAULT_SLOPE,
                                build_spillway_chute)
 
@@ -60,6 +60,9 @@ PARAMS = (
     Param("slope", float, DEFAULT_SLOPE, doc="chute slope S (V:H)", lo=0.1, hi=5.0),
     Param("discharge_coefficient", float, DEFAULT_C, "m^0.5/s", "C of the crest rating q = C He^1.5",
           lo=1.0, hi=3.0),
+    Param("reservoir_length", float, 0.0, "m",
+          "crest to inlet (at least 4 Hd); 0: the larger of 10 Hd and twice the reservoir depth",
+          lo=0.0, hi=100.0),
     Param("end_time", float, 6.0, "s", "simulated time", lo=0.0, hi=1.0e4, lo_open=True),
     Param("window", float, 2.0, "s", "the statistics are taken over the last window seconds",
           lo=0.0, hi=1.0e4, lo_open=True),
@@ -86,6 +89,10 @@ class SpillwayChute(Scene):
     def check(self, p):
         if p["window"] >= p["end_time"]:
             fail("window", p["window"], f"< end_time = {p['end_time']:g} s")
+        try:  # the geometry's own checks (crest height, reservoir length, ...) name the field
+            self._derived(p)
+        except ValueError as err:
+            raise SceneError(str(err)) from None
 
     def _derived(self, p) -> dict:
         return self.build_geometry(p, None).parameters["derived"]
@@ -114,7 +121,7 @@ class SpillwayChute(Scene):
     def build_geometry(self, p, out_dir: Path | None):
         return build_spillway_chute(hd=p["hd"], head=p["head"] or None, crest_height=p["crest_height"],
                                     slope=p["slope"], discharge_coefficient=p["discharge_coefficient"],
-                                    out_dir=out_dir)
+                                    reservoir_length=p["reservoir_length"] or None, out_dir=out_dir)
 
     def end_time(self, p):
         return p["end_time"]
