@@ -213,7 +213,7 @@ def test_an_extra_spacing_joins_the_untagged_case_as_a_resolution_of_its_own(tmp
 
     out = tmp_path / "res"
     params = {"hd": 0.095578, "head": 0.0, "crest_height": 0.22, "slope": 0.8,
-              "discharge_coefficient": 2.18, "end_time": 4.0, "window": 1.5}
+              "discharge_coefficient": 2.18, "reservoir_length": 0.0, "end_time": 4.0, "window": 1.5}
     for rid, dp in (("spillway-chute-vattenfall-sph-ci", 0.009025005839441944),
                     ("spillway-chute-vattenfall-sph-ci-4-per-d1", 0.00677)):
         (out / rid).mkdir(parents=True)
