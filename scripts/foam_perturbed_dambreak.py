@@ -50,6 +50,12 @@ TUTORIAL = Path("/usr/share/doc/openfoam-examples/examples/multiphase/interFoam/
                 "damBreak/damBreak")
 
 
+def read_points(case: Path) -> tuple[Path, np.ndarray]:
+    """The polyMesh/points file of `case` and its points as an (n, 3) array."""
+    path = case / "constant" / "polyMesh" / "points"
+    return path, np.asarray(read_foam_file(path)[None], float).reshape(-1, 3)
+
+
 def write_points(path: Path, pts: np.ndarray) -> None:
     """Replace the point list of an ASCII polyMesh/points file, keeping its header."""
     text = path.read_text()
@@ -60,8 +66,7 @@ def write_points(path: Path, pts: np.ndarray) -> None:
 
 def move_points(case: Path, fraction: float, seed: int = 1) -> None:
     """Move the interior points in x and y by up to `fraction` of the x cell size."""
-    path = case / "constant" / "polyMesh" / "points"
-    pts = np.asarray(read_foam_file(path)[None], float).reshape(-1, 3)
+    path, pts = read_points(case)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     dx = float(np.min(np.diff(np.unique(np.round(pts[:, 0], 9)))))
     rng = np.random.default_rng(seed)
@@ -78,8 +83,7 @@ def move_points(case: Path, fraction: float, seed: int = 1) -> None:
 
 def shear_points(case: Path, shear: float) -> None:
     """Move every point by x += shear * y (a uniform shear of the whole mesh)."""
-    path = case / "constant" / "polyMesh" / "points"
-    pts = np.asarray(read_foam_file(path)[None], float).reshape(-1, 3)
+    path, pts = read_points(case)
     pts[:, 0] += shear * pts[:, 1]
     write_points(path, pts)
 

@@ -10,7 +10,7 @@ from sph.neighbours import make_grid
 from geometry.sponge import SPONGE_RATE
 from sph.open_boundaries import make_open_boundaries
 from sph.open_boundary_specs import (DEPTH, FAR, INLET, MEAN, NX, OUTLET, RELAX_WAVE_TIMES, SPEED,
-                                    SPEED_FILTER_CROSSINGS,
+                                     SPEED_FILTER_CROSSINGS,
                                      Inlet, OpenBoundaryError, Outlet, buffer_particles,
                                      flux_consistent_speeds, hydrostatic_rho, lattice_rows,
                                      spec_arrays)
