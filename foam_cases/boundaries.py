@@ -5,8 +5,9 @@
 the atmosphere open (``pressureInletOutletVelocity``, ``totalPressure`` p0 = 0,
 ``inletOutlet`` alpha = 0 inflow); front/back ``empty``; a prescribed supercritical inflow per face (alpha.water
 and U ``fixedValue`` below d1, p_rgh ``fixedFluxPressure``); and a patch that holds a
-still-water level by its static pressure p (``prghPressure``; the tailwater outlet and a
-reservoir's level inlet). Why p and not p_rgh is held: see `foam_cases.case`.
+still-water level by its static pressure p (``prghPressure``; the tailwater outlet). A
+reservoir's level inlet holds the same level by its total pressure
+(``prghTotalPressure``, below). Why p and not p_rgh is held: see `foam_cases.case`.
 `OpenBoundaries` carries the values per face (`foam_cases.case.open_boundaries` builds it
 from the scene's parameters).
 """
@@ -32,7 +33,8 @@ class OpenBoundaries:
     (inlet_velocity, 0, 0), air at rest above); outlet_level: the water level held at
     the outlet (None: a free outfall, the outlet's own lowest point); h_ref: hRef of
     p = p_rgh + rho g (hRef - z) (the top of the domain); inlet_level: the still-water
-    level an inlet holds by its static pressure (None: the prescribed inflow)."""
+    level an inlet holds (None: the prescribed inflow); inlet_speed: that inlet's
+    expected mean inflow speed q / depth (its total pressure, `level_inlet_bc`)."""
 
     inlet_depth: float | None
     inlet_velocity: float | None
@@ -43,6 +45,7 @@ class OpenBoundaries:
     gravity: float
     face_z: Mapping[str, np.ndarray]  # patch -> z of its face centres, in face order
     inlet_level: float | None = None
+    inlet_speed: float = 0.0
 
     def wet(self, patch: str, level: float) -> np.ndarray:
         """1.0 on the faces of `patch` whose centre lies below `level`, else 0.0."""
@@ -112,7 +115,7 @@ def bc(kind: BoundaryKind | None, field_name: str, patch: str = "",
         raise ValueError(f"patch {patch!r} ({kind.value}): no inflow/outflow values "
                          "(open_boundaries gave none)")
     if kind == BoundaryKind.INLET and open_.inlet_level is not None:
-        return _held_level_bc(field_name, patch, open_, open_.inlet_level)
+        return level_inlet_bc(field_name, patch, open_)
     if kind == BoundaryKind.INLET:
         # supercritical inflow: water at (v1, 0, 0) on the faces below d1, air at rest above
         wet = open_.wet(patch, open_.inlet_depth)
@@ -134,6 +137,34 @@ def held_level_bcs(patch: str, open_: OpenBoundaries, level: float) -> dict[str,
     """p_rgh and alpha.water of a patch that holds `level` (a controlled outlet's new
     level, `foam_cases.controlled`); U (pressureInletOutletVelocity) does not depend on it."""
     return {name: _held_level_bc(name, patch, open_, level) for name in ("p_rgh", ALPHA)}
+
+
+def level_inlet_bc(field_name: str, patch: str, open_: OpenBoundaries) -> dict:
+    """A reservoir's (or tank's) level inlet: the level H = ``open_.inlet_level`` held
+    by the total pressure of the water that enters at its expected speed u = q / depth
+    (``open_.inlet_speed``), ``prghTotalPressure`` with
+
+        p0 = rho_w g (H - z) + rho_a g (hRef - H) + rho_w u^2 / 2   below H,
+        p0 = rho_a g (hRef - z)                                      above,
+
+    so the static pressure p = p0 - rho |U|^2 / 2 (OpenFOAM's prghTotalPressure) is the
+    hydrostatic one of the level H when the water enters at u (the SPH level inlet's
+    Flather condition holds H around the same external speed q / depth), and a face
+    cannot drive water in faster than its total head allows. Holding the static p of H
+    instead (``prghPressure``, as the outlets do) pushed the interface cells at the inlet
+    with the full hydrostatic pressure wherever the surface dipped below H: a surface jet
+    grew in the spillway's reservoir (the top water cell at 0.3 m/s at 4 s, 0.9 m/s
+    next to the inlet from 8 s, against 0.17-0.19 m/s below it) and carried the crest
+    flow from -6.0 % of the WES rating at 4 s to +0.1 % at 16 s, never steady
+    (2026-12-24, ci; with the total pressure, p0 without the u^2 term: no jet, the
+    crest flow steady from 3 s at -6.7 %). U and alpha.water as for any held level."""
+    if field_name != "p_rgh":
+        return _held_level_bc(field_name, patch, open_, open_.inlet_level)
+    level = open_.inlet_level
+    dynamic = 0.5 * open_.rho_water * open_.inlet_speed ** 2 * open_.wet(patch, level)
+    return {"type": "prghTotalPressure", "rho": "rho",
+            "p0": _typed_list(open_.outlet_p(patch, level) + dynamic),
+            "value": _patch_value(open_.outlet_p_rgh(patch, level), f"0/p_rgh {patch}")}
 
 
 def _held_level_bc(field_name: str, patch: str, open_: OpenBoundaries,

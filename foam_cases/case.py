@@ -17,12 +17,13 @@ own laminar damBreak tutorial, with:
   0 above, p_rgh ``fixedFluxPressure``;
 * an inlet that holds a reservoir level instead (``{"kind": "level", "level": H}``,
   the spillway's reservoir or the jump's tank: the crest or the gate decides the flow;
-  a design speed q / H it carries is not imposed):
-  the same static-pressure condition as the outlet below, for the level H
-  (``prghPressure``, U ``pressureInletOutletVelocity``, alpha.water ``inletOutlet``
-  with water below H), so the still-water level H is held at the inlet section and
-  the inflow is whatever the pressure drives through it (SPH holds the same level
-  with its Flather inlet);
+  a design speed q / H it carries is not imposed, only used in the total pressure):
+  p_rgh ``prghTotalPressure`` with the hydrostatic p of the level H plus the dynamic
+  pressure of the design speed (`foam_cases.boundaries.level_inlet_bc`: the static
+  pressure of the outlet below made the interface cells at the inlet a surface jet),
+  U ``pressureInletOutletVelocity``, alpha.water ``inletOutlet`` with water below H,
+  so the level H is held at the inlet section and the inflow is whatever the pressure
+  drives through it (SPH holds the same level with its Flather inlet);
 * a flow-fed tank's inlet (``{"kind": "flow", "level": H, "velocity": q / H}``, the
   jump's tank fed by a pump): the prescribed inflow above with d1 = H, so q enters
   over the inlet segment (which lies wholly below the initial level H) and the tank's
@@ -171,10 +172,10 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
     "velocity": v1}`` or ``{"kind": "flow", "level": H, "velocity": q / H}`` (the
     prescribed inflow, over the faces below the depth / level) or ``{"kind": "level",
     "level": H}`` (the
-    level H held by the inlet's static pressure, the flow whatever the downstream
+    level H held by the inlet's total pressure, the flow whatever the downstream
     control passes: a reservoir, the jump's tank; a ``velocity`` or ``mean_speed`` it
     carries is only the design estimate q / H, as `sph.open_boundary_specs.from_geometry`
-    reads it) and ``outlet_level`` (d2; None: free outfall). None when the mesh has no
+    reads it, and sets the dynamic part of that total pressure) and ``outlet_level`` (d2; None: free outfall). None when the mesh has no
     INLET or OUTLET patch; ValueError when it has an inlet the parameters do not
     describe."""
     patches = [p for p, k in mesh.patch_kinds.items()
@@ -183,10 +184,15 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
         return None
     derived = dict(geometry.parameters.get("derived") or {})
     depth = velocity = held = None
+    speed = 0.0
     if any(mesh.patch_kinds[p] == BoundaryKind.INLET for p in patches):
         inlet = derived.get("inlet")
         if isinstance(inlet, Mapping) and inlet.get("kind") == "level" and "level" in inlet:
             held = float(inlet["level"])
+            speed = float(inlet.get("mean_speed", inlet.get("velocity", 0.0)))
+            if not (math.isfinite(speed) and speed >= 0):
+                raise ValueError(f"scene {geometry.scene!r}: inlet speed {speed!r} must be "
+                                 "finite and >= 0")
             if not (math.isfinite(held) and held > 0):
                 raise ValueError(f"scene {geometry.scene!r}: inlet level {held!r} must be "
                                  "finite and > 0")
@@ -208,7 +214,7 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
         outlet_level=None if level is None else float(level), h_ref=h_ref_value(geometry),
         rho_water=float(s.rho_water), rho_air=float(s.rho_air), gravity=float(s.gravity),
         face_z={p: patch_face_centres(mesh.case_dir, p)[:, 2] for p in patches},
-        inlet_level=held)
+        inlet_level=held, inlet_speed=speed)
 
 
 def _field(mesh: FoamMesh, name: str, dims: DimensionSet, internal,

@@ -3,18 +3,20 @@
 The ci matrix's run (`tests.ci_runs`): 3 particles across the 27 mm toe depth, the
 reservoir level held by a level inlet 3.5 Hd upstream of the crest, Adami walls with
 conforming layers along the crest and the chute, laminar + SPS, the tailwater held at
-the outlet; 4 s simulated, statistics over the last 1.5 s. Nothing is calibrated.
+the outlet; 8 s simulated, statistics over the last 4 s (the crest flow is flat from
+2 s; interFoam's run beside it is steady from 3 s). Nothing is calibrated.
 
-Measured (ci matrix of 2026-12-15): the level over the crest +0.9 % of the held head; the
-crest flow -7.0 % of the WES rating q = 2.18 He^1.5 at the measured energy head (Q_toe
--7.5 %, the same water), 0.2 % under interFoam's on the same geometry (staircase mesh;
-issue 4 asks 3 %); the jump toe +3.6 % of the basin length from the momentum balance.
-The crest deficit shrinks with resolution (full matrix, same 4 s: d1 / 4 -5.5 %, coarse,
-5 particles across d1, -4.9 %), so at ci the 5 % bound on the crest flow is a strict
-xfail with these figures. Since 2026-12-24 the scene's Adami walls carry each fluid
-neighbour's own acceleration to the wall (`wall_pressure = fluid_acceleration`,
-sph.walls: the water turns over the crest at 2-3 g): the crest flow -6.9 % (counted
--6.3 %) against -7.6 % with the hydrostatic extrapolation the same day.
+Measured (make ci, 2026-12-24, 8 s, last 4 s): the level over the crest +0.65 % of the
+held head; the crest flow -7.0 % of the WES rating q = 2.18 He^1.5 at the measured
+energy head (counted -7.1 %), +0.7 % of interFoam's on the same geometry (staircase
+mesh, its level inlet holding the total pressure; issue 4 asks 3 %); the jump toe +0.8 %
+of the basin length from the momentum balance. Over the last 1.5 s of 4 s the crest
+read -6.4 / -6.7 % (two realizations), over 3-8 s -7.8 %, over 8-12 s -6.5 %: at ci
+the 5 % bound on the crest flow is a strict xfail. At 4 particles across d1 it passes
+(below: -4.2 %, the same over 3-8 s); at 5 across -5.8 % over 2.5-4 s. The scene's
+Adami walls carry each fluid neighbour's own acceleration to the wall
+(`wall_pressure = fluid_acceleration`, sph.walls: the water turns over the crest at 2-3
+g): with the hydrostatic extrapolation the crest passed -7.6 % (2026-12-24).
 """
 from __future__ import annotations
 
@@ -83,9 +85,9 @@ def test_crest_and_toe_carry_the_same_flow(chute):
 
 @pytest.mark.xfail(strict=True, reason=(
     "known failure (issue 4 stays open): at ci (3 particles across d1) the crest passes "
-    "6.9 % less than the WES rating at its measured head (2026-12-24, with the wall "
-    "pressure's curvature term; 7.6 % less without); 4.9 % less at coarse (5 across d1, "
-    "2026-12-15, without)"))
+    "6.4-7.8 % less than the WES rating at its measured head (2026-12-24, windows of "
+    "1.5-5 s; make ci, 8 s, last 4 s: -7.0 %), 4.2 % less at 4 across, 5.8 % less at 5 "
+    "across"))
 def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
     m = chute["metrics"]["Q_crest"]
     assert abs(m["error"]) <= 0.05, f"Q_crest {m['error']:+.2%} of the rating"
@@ -94,8 +96,11 @@ def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
 @pytest.mark.openfoam
 def test_crest_flow_within_3_percent_of_openfoam_on_the_same_geometry(chute, openfoam):
     """Issue 4: the SPH crest flow against interFoam's (staircase mesh) at the same
-    resolution and settings. Measured 2026-12-15: SPH 0.0626, OpenFOAM 0.0627 m2/s
-    (-0.2 %); both under the WES rating (-7.0 %, -6.2 %)."""
+    resolution and settings, both in a quasi-steady window (8 s, last 4 s). Measured
+    2026-12-24: SPH 0.06236, interFoam 0.06193 m2/s (+0.7 %); both under the WES rating
+    (-7.0 %, -6.4 %). (Before, over the last 1.5 s of 4 s: -0.2 %, but interFoam's level
+    inlet then held the static pressure and grew a surface jet in the reservoir that took
+    its crest flow to +0.1 % of the rating by 16 s: docs/openfoam.md.)"""
     foam = ci_run("spillway-chute-vattenfall-openfoam-ci")[1]
     assert foam["stable"], foam["cause"]
     q_sph, q_foam = chute["metrics"]["Q_crest"]["value"], foam["metrics"]["Q_crest"]["value"]
