@@ -259,8 +259,8 @@ def test_held_level_inlet_is_the_hydrostatic_reservoir():
 
 @pytest.fixture(scope="module")
 def ci_spillway_run(openfoam):
-    """The ci matrix's OpenFOAM spillway run (`tests.ci_runs`; staircase mesh; 8 s, the
-    last 4 s): (folder, summary)."""
+    """The ci matrix's OpenFOAM spillway run (`tests.ci_runs`; staircase mesh; 5 s, the
+    last 2 s): (folder, summary)."""
     return ci_run("spillway-chute-vattenfall-openfoam-ci")
 
 
@@ -275,12 +275,13 @@ def test_spillway_staircase_runs_and_holds_the_head(ci_spillway_run):
     """Stable on the staircase mesh (the bed-following mesh blew up after 2 steps), and
     the head over the crest at the gauge 3.5 Hd upstream within 3 % of the design head
     (the held level inlet; measured 2026-12-15: +0.4 %; 2026-12-24, the inlet's total
-    pressure, 8 s: -0.25 %). The flow is continuous through the crest, the toe and the
+    pressure, 5 s: -0.1 %). The flow is continuous through the crest, the toe and the
     basin (time means) within 5 % plus twice the window mean's standard error
     (`ci_runs.window_bound`): the basin sloshes with a period of about 6 s (Q_down's 1 s
-    means 0.045-0.079 m2/s), so the 4 s window pins Q_down only to a standard error of
-    about 7 % of q (Q_toe 1.7 %, Q_crest 0.2 %; 2026-12-24: Q_toe -2.1 %, Q_down
-    -8.1 % of Q_crest)."""
+    means 0.045-0.079 m2/s in an 8 s run), so the 2 s window pins Q_down to a standard
+    error of 2.7 % of q and Q_toe to 2.4 % (Q_crest 0.3 %; 2026-12-24: Q_toe -0.8 %,
+    Q_down -5.9 % of Q_crest; 8 s, last 4 s: -2.1 %, -8.1 %, standard error of Q_down
+    7 %)."""
     folder, summary = ci_spillway_run
     assert summary["stable"], summary["cause"]
     assert summary["mesh"]["n_cells"] > 10_000
@@ -299,10 +300,10 @@ def test_spillway_staircase_runs_and_holds_the_head(ci_spillway_run):
 @pytest.mark.openfoam
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the staircase ci run passes 6.4 % less than the WES rating at the measured head "
-    "(2026-12-24, 8 s, last 4 s, the level inlet's total pressure: Q_crest 0.06193 m2/s), "
-    "as much as SPH with conforming walls (0.06236 m2/s, -7.0 %); a 6 mm staircase moved "
-    "the error by 0.3 points (2026-12-15)"))
+    "the staircase ci run passes 6.7 % less than the WES rating at the measured head "
+    "(2026-12-24, 5 s, last 2 s, the level inlet's total pressure: Q_crest 0.06190 m2/s), "
+    "as much as SPH with conforming walls (0.06269 m2/s, -7.2 %); at 4 cells across d1 "
+    "-8.4 % (8 s, last 4 s)"))
 def test_spillway_crest_flow_against_the_wes_rating(ci_spillway):
     summary = ci_spillway
     q = summary["metrics"]["Q_crest"]

@@ -3,15 +3,16 @@
 The ci matrix's run (`tests.ci_runs`): 3 particles across the 27 mm toe depth, the
 reservoir level held by a level inlet 3.5 Hd upstream of the crest, Adami walls with
 conforming layers along the crest and the chute, laminar + SPS, the tailwater held at
-the outlet; 8 s simulated, statistics over the last 4 s (the crest flow is flat from
+the outlet; 5 s simulated, statistics over the last 2 s (the crest flow is flat from
 2 s; interFoam's run beside it is steady from 3 s). Nothing is calibrated.
 
-Measured (make ci, 2026-12-24, 8 s, last 4 s): the level over the crest +0.65 % of the
-held head; the crest flow -7.0 % of the WES rating q = 2.18 He^1.5 at the measured
-energy head (counted -7.1 %), +0.7 % of interFoam's on the same geometry (staircase
-mesh, its level inlet holding the total pressure; issue 4 asks 3 %); the jump toe +0.8 %
+Measured (make ci, 2026-12-24, 5 s, last 2 s): the level over the crest +1.1 % of the
+held head; the crest flow -7.2 % of the WES rating q = 2.18 He^1.5 at the measured
+energy head (counted -7.5 %), +1.3 % of interFoam's on the same geometry (staircase
+mesh, its level inlet holding the total pressure; issue 4 asks 3 %); the jump toe +3.5 %
 of the basin length from the momentum balance. Over the last 1.5 s of 4 s the crest
-read -6.4 / -6.7 % (two realizations), over 3-8 s -7.8 %, over 8-12 s -6.5 %: at ci
+read -6.4 / -6.7 % (two realizations), over 3-8 s -7.8 %, over 4-8 s -7.0 % (+0.7 % of
+interFoam's), over 8-12 s -6.5 %: at ci
 the 5 % bound on the crest flow is a strict xfail. At 4 particles across d1 it passes
 (below: -4.2 %, the same over 3-8 s); at 5 across -5.8 % over 2.5-4 s. The scene's
 Adami walls carry each fluid neighbour's own acceleration to the wall
@@ -86,7 +87,7 @@ def test_crest_and_toe_carry_the_same_flow(chute):
 @pytest.mark.xfail(strict=True, reason=(
     "known failure (issue 4 stays open): at ci (3 particles across d1) the crest passes "
     "6.4-7.8 % less than the WES rating at its measured head (2026-12-24, windows of "
-    "1.5-5 s; make ci, 8 s, last 4 s: -7.0 %), 4.2 % less at 4 across, 5.8 % less at 5 "
+    "1.5-5 s; make ci, 5 s, last 2 s: -7.2 %), 4.2 % less at 4 across, 5.8 % less at 5 "
     "across"))
 def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
     m = chute["metrics"]["Q_crest"]
@@ -96,9 +97,9 @@ def test_crest_flow_within_5_percent_of_the_wes_rating(chute):
 @pytest.mark.openfoam
 def test_crest_flow_within_3_percent_of_openfoam_on_the_same_geometry(chute, openfoam):
     """Issue 4: the SPH crest flow against interFoam's (staircase mesh) at the same
-    resolution and settings, both in a quasi-steady window (8 s, last 4 s). Measured
-    2026-12-24: SPH 0.06236, interFoam 0.06193 m2/s (+0.7 %); both under the WES rating
-    (-7.0 %, -6.4 %). (Before, over the last 1.5 s of 4 s: -0.2 %, but interFoam's level
+    resolution and settings, both in a quasi-steady window (5 s, last 2 s). Measured
+    2026-12-24: SPH 0.06269, interFoam 0.06190 m2/s (+1.3 %); both under the WES rating
+    (-7.2 %, -6.7 %); 8 s, last 4 s: +0.7 %. (Before, over the last 1.5 s of 4 s: -0.2 %, but interFoam's level
     inlet then held the static pressure and grew a surface jet in the reservoir that took
     its crest flow to +0.1 % of the rating by 16 s: docs/openfoam.md.)"""
     foam = ci_run("spillway-chute-vattenfall-openfoam-ci")[1]
