@@ -175,9 +175,9 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
     level H held by the inlet's total pressure, the flow whatever the downstream
     control passes: a reservoir, the jump's tank; a ``velocity`` or ``mean_speed`` it
     carries is only the design estimate q / H, as `sph.open_boundary_specs.from_geometry`
-    reads it, and sets the dynamic part of that total pressure) and ``outlet_level`` (d2; None: free outfall). None when the mesh has no
-    INLET or OUTLET patch; ValueError when it has an inlet the parameters do not
-    describe."""
+    reads it, and sets the dynamic part of that total pressure) and ``outlet_level``
+    (d2; None: free outfall). None when the mesh has no INLET or OUTLET patch;
+    ValueError when it has an inlet the parameters do not describe."""
     patches = [p for p, k in mesh.patch_kinds.items()
                if k in (BoundaryKind.INLET, BoundaryKind.OUTLET)]
     if not patches:
