@@ -153,8 +153,9 @@ def level_inlet_bc(field_name: str, patch: str, open_: OpenBoundaries) -> dict:
     cannot drive water in faster than its total head allows. Holding the static p of H
     instead (``prghPressure``, as the outlets do) pushed the interface cells at the inlet
     with the full hydrostatic pressure wherever the surface dipped below H: a surface jet
-    grew in the spillway's reservoir (the top water cell at 0.3 m/s at 4 s, 0.9 m/s
-    next to the inlet from 8 s, against 0.17-0.19 m/s below it) and carried the crest
+    grew in the spillway's reservoir (the two water cells under the surface at up to
+    0.9 m/s next to the inlet from 4 s, at the head gauge 0.2-0.3 m/s at 4 s and
+    0.6-0.8 m/s from 8 s, against 0.14-0.19 m/s below them) and carried the crest
     flow from -6.0 % of the WES rating at 4 s to +0.1 % at 16 s, never steady
     (2026-12-24, ci; with the total pressure, p0 without the u^2 term: no jet, the
     crest flow steady from 3 s at -6.7 %). U and alpha.water as for any held level."""
