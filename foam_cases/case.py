@@ -75,7 +75,7 @@ from typing import Any
 import numpy as np
 from foamlib import DimensionSet
 
-from geometry.model import BoundaryKind, RegionKind, SceneGeometry
+from geometry.model import BoundaryKind, RegionKind, SceneGeometry, level_inlet_speed
 from foam_cases.boundaries import ALPHA, OpenBoundaries, bc
 from foam_cases.foamio import deep_merge, write_foam_file
 from foam_cases.gate import FV_OPTIONS, TOPO_SET, Gate, fv_options, topo_set_dict
@@ -189,7 +189,7 @@ def open_boundaries(geometry: SceneGeometry, mesh: FoamMesh,
         inlet = derived.get("inlet")
         if isinstance(inlet, Mapping) and inlet.get("kind") == "level" and "level" in inlet:
             held = float(inlet["level"])
-            speed = float(inlet.get("mean_speed", inlet.get("velocity", 0.0)))
+            speed = level_inlet_speed(inlet)
             if not (math.isfinite(speed) and speed >= 0):
                 raise ValueError(f"scene {geometry.scene!r}: inlet speed {speed!r} must be "
                                  "finite and >= 0")

@@ -70,6 +70,15 @@ class Boundary:
     points: np.ndarray
 
 
+def level_inlet_speed(inlet) -> float:
+    """The design speed q / depth a level inlet's record in ``parameters["derived"]``
+    carries (``"mean_speed"``: the spillway's reservoir; ``"velocity"``: the jump's
+    tank), 0.0 when it gives none. Only an estimate: the downstream control (crest,
+    gate) sets the flow; the SPH level inlet starts its external speed at it and the
+    interFoam one adds its dynamic pressure to the held total pressure."""
+    return float(inlet.get("mean_speed", inlet.get("velocity", 0.0)))
+
+
 @dataclass(frozen=True, eq=False)
 class SceneGeometry:
     """Everything geometric both solvers need for one scene."""

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geometry.model import level_inlet_speed
 from geometry.particles import lattice_points
 from sph.config import SolverConfig
 
@@ -222,7 +223,7 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
         level_inlet = spec.get("kind") == "level"
         flow_inlet = spec.get("kind") == "flow"  # a pump: q in, the level free
         speed = None if level_inlet else float(spec["velocity"])
-        mean = float(spec.get("mean_speed", spec.get("velocity", 0.0))) if level_inlet else 0.0
+        mean = level_inlet_speed(spec) if level_inlet else 0.0
         for b in inlet_lines:
             pts = np.asarray(b.points, float)
             for a, c in zip(pts[:-1], pts[1:]):

@@ -246,7 +246,7 @@ def test_held_level_inlet_is_the_hydrostatic_reservoir():
                                + 0.5 * RHO_W * u * u)
     np.testing.assert_allclose(values[~below], RHO_A * G * (0.4 - z[~below]))
     # the initial p_rgh is the still state's: p - rho g (hRef - z) of the level H
-    still = np.asarray(p["value"][3] if isinstance(p["value"], tuple) else p["value"])
+    still = np.asarray(p["value"])
     np.testing.assert_allclose(still[below], (RHO_A - RHO_W) * G * (0.4 - 0.3))
     alpha = bc(BoundaryKind.INLET, "alpha.water", "inlet", ob)
     assert alpha["type"] == "inletOutlet"
