@@ -49,6 +49,7 @@ class DensityDiffusion(Enum):
     NONE = "none"
     MOLTENI = "molteni"  # Molteni & Colagrossi (2009)
     FOURTAKAS = "fourtakas"  # Fourtakas et al. (2019): hydrostatic part removed
+    ANTUONO = "antuono"  # Antuono et al. (2010): linear part removed (renormalized gradient)
 
 
 class Integrator(Enum):
@@ -192,6 +193,11 @@ class SolverConfig:
     def support(self) -> float:
         """Kernel support radius 2h [m] (both kernels have compact support 2h)."""
         return 2.0 * self.h
+
+    @property
+    def density_gradient(self) -> bool:
+        """The diffusion needs the renormalized density gradient (sph.density_gradient)."""
+        return self.density_diffusion is DensityDiffusion.ANTUONO and self.delta > 0.0
 
     @property
     def tait_b(self) -> float:

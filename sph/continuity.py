@@ -8,8 +8,17 @@ for the notation: F, dx, dz, r2, vr, inv = 1 / ((r2 + eta2)(rho_i + rho_j))).
     rho_j - rho_i -> (rho_j - rho_i) - (rho^H_j - rho^H_i),
     rho^H_j - rho^H_i = rho0 g (z_i - z_j) / c0^2 (the linearised Tait hydrostatic
     density), so a fluid at rest diffuses nothing.
+  - Antuono et al. (2010) (the delta-SPH of Marrone et al. 2011): the linear part is removed,
+    psi_ij = [2 (rho_j - rho_i) - (<grad rho>^L_i + <grad rho>^L_j) . x_ji] x_ji / r2,
+    with the renormalized gradients of sph.density_gradient: any linear density field
+    (a hydrostatic column, or a pressure field that is not hydrostatic) diffuses nothing,
+    at a free surface or a wall as inside, where Fourtakas's term leaves the difference
+    between the actual gradient and the hydrostatic one (over a spillway crest, where the
+    nappe is near free fall, a first-order source at the truncated supports).
   With x_ji . grad_i W_ij = -F r2 the term is
-  -2 delta h c0 (drho) F r2 / (r2 + eta2) m_j / rho_j, and 1/(r2 + eta2) = inv (rho_i+rho_j).
+  -2 delta h c0 (drho) F r2 / (r2 + eta2) m_j / rho_j, and 1/(r2 + eta2) = inv (rho_i+rho_j);
+  the linear part enters as drho -= lin, lin = -(g_i + g_j) . (x_i - x_j) / 2 (0 unless
+  Antuono's; the interaction loops pass it).
 """
 from __future__ import annotations
 
@@ -34,20 +43,20 @@ def make_density_diffusion(config: SolverConfig):
     if kind is DensityDiffusion.NONE or config.delta == 0.0:
 
         @_inline
-        def no_diffusion(mj, f, r2, dz, rho_i, rho_j, inv_rho_j, rho_sum, inv, fluid_j):
+        def no_diffusion(mj, f, r2, dz, rho_i, rho_j, inv_rho_j, rho_sum, inv, fluid_j, lin):
             return 0.0
 
         return no_diffusion
 
     coef = -2.0 * config.delta * config.h * config.c0
     hydro = config.rho0 * config.gravity / (config.c0 * config.c0)
-    if kind is DensityDiffusion.MOLTENI:
+    if kind is not DensityDiffusion.FOURTAKAS:
         hydro = 0.0
 
     @_inline
-    def diffusion(mj, f, r2, dz, rho_i, rho_j, inv_rho_j, rho_sum, inv, fluid_j):
-        """Molteni & Colagrossi (2009) / Fourtakas et al. (2019) delta-SPH term."""
-        drho = (rho_j - rho_i) - hydro * dz
+    def diffusion(mj, f, r2, dz, rho_i, rho_j, inv_rho_j, rho_sum, inv, fluid_j, lin):
+        """Molteni & Colagrossi (2009) / Fourtakas et al. (2019) / Antuono et al. (2010)."""
+        drho = (rho_j - rho_i) - hydro * dz - lin
         return coef * drho * f * r2 * rho_sum * inv * mj * inv_rho_j * fluid_j
 
     return diffusion

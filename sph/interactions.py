@@ -56,6 +56,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
     viscosity = make_viscosity(config)
     diffusion = make_density_diffusion(config)
     sps_on = config.sps
+    grad_on = config.density_gradient  # Antuono's diffusion: the linear part removed
     xsph_on = config.xsph_eps > 0.0
     h = config.h
     eta2 = 0.01 * h * h
@@ -69,7 +70,7 @@ def make_interactions(config: SolverConfig, grid: Grid):
     @njit(parallel=True, fastmath=True, boundscheck=False)
     def interactions(
         n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
-        ace, arho, visc_bound, tau, grad_v, xsph, wall_dv,
+        ace, arho, visc_bound, tau, grad_v, xsph, wall_dv, grad_rho,
     ):
         x = pos[0]
         z = pos[1]
@@ -116,6 +117,11 @@ def make_interactions(config: SolverConfig, grid: Grid):
             txi = 0.0
             tmi = 0.0
             tzi = 0.0
+            gxi = 0.0
+            gzi = 0.0
+            if grad_on:
+                gxi = grad_rho[0, i]
+                gzi = grad_rho[1, i]
             if sps_on:
                 txi = tau[0, i]
                 tmi = tau[1, i]
@@ -147,8 +153,11 @@ def make_interactions(config: SolverConfig, grid: Grid):
                     ax += px + qx
                     az += pz + qz
                     fj = fluid[j]
+                    lin = 0.0
+                    if grad_on:
+                        lin = -0.5 * ((gxi + grad_rho[0, j]) * dx + (gzi + grad_rho[1, j]) * dz)
                     dr += continuity_pair(mj, f, vr) + diffusion(
-                        mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj
+                        mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj, lin
                     )
                     mu = h * vr * rho_sum * inv
                     mu2 = mu * mu

@@ -36,6 +36,7 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
     viscosity = make_viscosity(config, 3)
     diffusion = make_density_diffusion(config)
     sps_on = config.sps
+    grad_on = config.density_gradient  # Antuono's diffusion: the linear part removed
     xsph_on = config.xsph_eps > 0.0
     h = config.h
     eta2 = 0.01 * h * h
@@ -49,7 +50,7 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
     @njit(parallel=True, fastmath=True, boundscheck=False)
     def interactions3d(
         n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
-        ace, arho, visc_bound, tau, grad_v, xsph, wall_dv,
+        ace, arho, visc_bound, tau, grad_v, xsph, wall_dv, grad_rho,
     ):
         x = pos[0]
         y = pos[1]
@@ -110,6 +111,13 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
             t3 = 0.0
             t4 = 0.0
             t5 = 0.0
+            gxi = 0.0
+            gyi = 0.0
+            gzi = 0.0
+            if grad_on:
+                gxi = grad_rho[0, i]
+                gyi = grad_rho[1, i]
+                gzi = grad_rho[2, i]
             if sps_on:
                 t0 = tau[0, i]
                 t1 = tau[1, i]
@@ -148,8 +156,12 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
                     ay += py + qy
                     az += pz + qz
                     fj = fluid[j]
+                    lin = 0.0
+                    if grad_on:
+                        lin = -0.5 * ((gxi + grad_rho[0, j]) * dx + (gyi + grad_rho[1, j]) * dy
+                                      + (gzi + grad_rho[2, j]) * dz)
                     dr += continuity_pair(mj, f, vr) + diffusion(
-                        mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj
+                        mj, f, r2, dz, rhoi, rhoj, inv_rho[j], rho_sum, inv, fj, lin
                     )
                     mu = h * vr * rho_sum * inv
                     mu2 = mu * mu

@@ -109,6 +109,8 @@ def allocate_state(config: SolverConfig, grid: Grid, pos: np.ndarray, kind: np.n
         a["grad_v"] = np.zeros((n_grad, cap), f8)
     if config.xsph_eps > 0.0:
         a["xsph"] = np.zeros((dim, cap), f8)
+    if config.density_gradient:
+        a["grad_rho"] = np.zeros((dim, cap), f8)
     if config.shepard_every > 0:
         a["rho_filtered"] = np.zeros(cap, f8)
     if config.wall.value == "adami" and config.no_slip:

@@ -5,7 +5,8 @@ njit `advance` that runs steps until a stop time, with no Python in between:
 
     neighbour update   assign cells, counting sort, reorder carried arrays by cell
     [outlet state]     outlet buffer velocity/density from the fluid (open boundaries)
-    interactions       eos [-> Adami wall state -> eos] -> gather loop (-> SPS stress)
+    interactions       eos [-> Adami wall state -> eos] [-> density gradient] -> gather loop
+                       (-> SPS stress)
     time step          dt = Ct min(dt_f, dt_cv)
     [flow count]       particles through the flow sections (after the corrector)
     body motion        prescribed gate velocity for this step
@@ -32,6 +33,7 @@ from sph.eos import make_eos
 from sph.filters import make_shepard
 from sph.flow_count import make_flow_count
 from sph.integrators import make_symplectic, make_verlet
+from sph.density_gradient import make_density_gradient
 from sph.interactions import make_interactions
 from sph.jit import njit
 from sph.neighbours import Grid, make_neighbour_functions
@@ -77,7 +79,7 @@ ARRAY_ARGS = (
     "inv_rho", "ace", "arho", "visc_bound", "cell", "order", "start", "scratch_rows",
     "scratch_f8", "scratch_i8", "scratch_i16", "pos0", "vel0", "rho0", "vel_m1", "rho_m1",
     "tau", "grad_v", "xsph", "rho_filtered", "inlets", "outlets", "ob_count", "ob_budget",
-    "wall_dv", "sections", "section_volume",
+    "wall_dv", "sections", "section_volume", "grad_rho",
 )
 
 
@@ -120,6 +122,11 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
         stages.append("open_boundaries")
         if config.outlet_sponge > 0.0:
             stages.append("outlet_sponge")
+
+    grad_on = config.density_gradient
+    density_gradient = make_density_gradient(config, grid) if grad_on else None
+    if grad_on:
+        stages.append("density_gradient")
 
     count_on = config.count_sections > 0
     flow_count = make_flow_count(config) if count_on else None
@@ -191,13 +198,16 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
 
     @njit
     def forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
-               ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv):
+               ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv,
+               grad_rho):
         eos(n, rho, press, p_rho2, cs, inv_rho)
         if adami_on:
             adami(n, pos, vel, rho, press, fluid, kind, body, body_vel_now, cell, start, wall_dv, ace)
             eos(n, rho, press, p_rho2, cs, inv_rho)
+        if grad_on:
+            density_gradient(n, pos, mass, rho, inv_rho, fluid, cell, start, grad_rho)
         interactions(n, pos, vel, mass, rho, p_rho2, cs, inv_rho, fluid, cell, start,
-                     ace, arho, visc_bound, tau, grad_v, xsph, wall_dv)
+                     ace, arho, visc_bound, tau, grad_v, xsph, wall_dv, grad_rho)
         if sps_on:
             sps_stress(n, grad_v, inv_rho, fluid, tau)
 
@@ -207,7 +217,8 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
                 tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_budget, wall_dv,
-                sections, section_volume, body_velocity, body_travel, body_moved, body_vel_now):
+                sections, section_volume, grad_rho, body_velocity, body_travel, body_moved,
+                body_vel_now):
         steps = 0
         status = OK
         dt_min = 1.0e300  # smallest stability step of this call (before any shortening to t_stop)
@@ -217,7 +228,8 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
             if open_on:
                 outlet_state(n, pos, vel, rho, kind, cell, start, outlets)
             forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell, start,
-                   ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv)
+                   ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now, wall_dv,
+                   grad_rho)
             dt_cfl = time_step(n, ace, cs, visc_bound, fluid)
             if not dt_cfl >= dt_floor:  # also catches NaN
                 status = DT_COLLAPSE
@@ -232,7 +244,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                           pos0, vel0, rho0)
                 forces(n, pos, vel, mass, rho, press, p_rho2, cs, inv_rho, fluid, cell,
                        start, ace, arho, visc_bound, tau, grad_v, xsph, kind, body, body_vel_now,
-                       wall_dv)
+                       wall_dv, grad_rho)
                 corrector(n, dt, pos, vel, rho, ace, arho, xsph, kind, body, body_vel_now,
                           pos0, vel0, rho0)
                 if count_on:
@@ -261,7 +273,7 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
                 inv_rho, ace, arho, visc_bound, cell, order, start, scratch_rows,
                 scratch_f8, scratch_i8, scratch_i16, pos0, vel0, rho0, vel_m1, rho_m1,
                 tau, grad_v, xsph, rho_filtered, inlets, outlets, ob_count, ob_budget, wall_dv,
-                sections, section_volume):
+                sections, section_volume, grad_rho):
         n = reorder(n, pos, vel, rho, mass, kind, body, fluid, cell, order, start,
                     scratch_rows, scratch_f8, scratch_i8, scratch_i16, vel_m1, rho_m1, tau, ace)
         eos(n, rho, press, p_rho2, cs, inv_rho)  # walls keep the state of the last step's forces

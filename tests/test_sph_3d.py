@@ -77,7 +77,8 @@ def _sorted_run(config, pos, vel, rho, fluid, tau=None, period=0.0):
     xsph = np.zeros((3, n)) if config.xsph_eps > 0 else np.zeros((3, 0))
     loop = make_interactions(config, grid)
     loop(n, p, np.ascontiguousarray(vel[:, o]), mass, r, press / r**2, cs, 1.0 / r,
-         np.ascontiguousarray(fluid[o]), cell, start, ace, arho, vb, t, grad_v, xsph, np.zeros((3, 0)))
+         np.ascontiguousarray(fluid[o]), cell, start, ace, arho, vb, t, grad_v, xsph, np.zeros((3, 0)),
+         np.zeros((3, 0)))
     inv = np.empty(n, np.int64)
     inv[o] = np.arange(n)
     out = {"ace": ace[:, inv], "arho": arho[inv]}

@@ -7,7 +7,8 @@ Two plans are compiled once per module (numba compilation dominates the runtime)
 small hydrostatic tank wired as `sph.run.simulate` does:
 
 * ``plain``: artificial viscosity, no XSPH, no Shepard filter;
-* ``full``:  laminar + SPS viscosity, XSPH (eps = 0.5), Shepard every 2 steps,
+* ``full``:  laminar + SPS viscosity, XSPH (eps = 0.5), Shepard every 2 steps, Antuono's
+  density diffusion (its renormalized density gradient),
 
 each advanced 3 steps. ``full`` is the positive control of every absence check on ``plain``.
 """
@@ -24,6 +25,7 @@ import pytest
 from geometry.dam_break import build_hydrostatic
 from geometry.particles import sample_particles
 from sph.config import SolverConfig
+from sph.density_gradient import make_density_gradient
 from sph.filters import make_shepard
 from sph.initial import hydrostatic_initial_density
 from sph.interactions import make_interactions
@@ -38,7 +40,8 @@ C0 = 10.0
 N_STEPS = 3
 CONFIGS = {
     "plain": dict(viscosity="artificial"),
-    "full": dict(viscosity="laminar_sps", xsph_eps=0.5, shepard_every=2),
+    "full": dict(viscosity="laminar_sps", xsph_eps=0.5, shepard_every=2,
+                 density_diffusion="antuono"),
 }
 
 
@@ -88,14 +91,15 @@ def cases():
 def test_allocation_follows_the_configuration(cases):
     plain, full = cases["plain"].state, cases["full"].state
     n = cases["plain"].n0
-    for name in SPS_ARRAYS + ("xsph", "rho_filtered"):
+    for name in SPS_ARRAYS + ("xsph", "rho_filtered", "grad_rho"):
         assert name not in plain.arrays
         assert plain[name].size == 0  # zero-length placeholder passed to the step
     assert full["tau"].shape == (3, n)
     assert full["grad_v"].shape == (4, n)
     assert full["xsph"].shape == (2, n)
     assert full["rho_filtered"].shape == (n,)
-    extra = sum(full[k].nbytes for k in ("tau", "grad_v", "xsph", "rho_filtered"))
+    assert full["grad_rho"].shape == (2, n)
+    extra = sum(full[k].nbytes for k in ("tau", "grad_v", "xsph", "rho_filtered", "grad_rho"))
     extra += 3 * n * 8  # the reorder scratch carries tau's three rows too
     assert full.nbytes - plain.nbytes == extra
 
@@ -104,9 +108,9 @@ def test_stages_name_only_what_was_asked_for(cases):
     plain, full = cases["plain"].plan.stages, cases["full"].plan.stages
     for s in ("neighbours", "eos", "interactions", "time_step", "bodies", "symplectic"):
         assert s in plain and s in full
-    for s in ("sps", "xsph", "shepard", "verlet"):
+    for s in ("sps", "xsph", "shepard", "verlet", "density_gradient"):
         assert s not in plain
-    for s in ("sps", "xsph", "shepard"):
+    for s in ("sps", "xsph", "shepard", "density_gradient"):
         assert s in full
 
 
@@ -146,7 +150,7 @@ def test_sps_is_neither_compiled_nor_linked_without_sps(cases):
     assert full.inlined("sps_force_pair")
 
 
-def test_xsph_and_shepard_absent_when_off(cases):
+def test_xsph_shepard_and_density_gradient_absent_when_off(cases):
     plain, full = cases["plain"], cases["full"]
     assert make_shepard(plain.config, plain.grid).signatures == []
     assert len(make_shepard(full.config, full.grid).signatures) >= 1
@@ -154,6 +158,10 @@ def test_xsph_and_shepard_absent_when_off(cases):
     assert full.defines("make_shepard")
     assert not plain.inlined("xsph_pair")
     assert full.inlined("xsph_pair")
+    assert make_density_gradient(plain.config, plain.grid).signatures == []
+    assert len(make_density_gradient(full.config, full.grid).signatures) >= 1
+    assert not plain.defines("make_density_gradient")
+    assert full.defines("make_density_gradient")
     # both plans compiled their gather loop exactly once
     assert len(plain.interactions_signatures) == 1
     assert len(full.interactions_signatures) == 1
