@@ -75,9 +75,9 @@ def _cmd_run(a) -> int:
                    end_time=_number("--end-time", a.end_time))
     config = None
     if spec.solver == "sph":  # all SPH values checked before numba is touched
-        from benchmarks.scenes.sph_options import sph_config  # noqa: PLC0415
+        from benchmarks.scenes.sph_options import spec_config  # noqa: PLC0415
 
-        config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
+        config = spec_config(spec)
     out = check_writable(Path(a.out))
     interval = preflight(spec, config, out, resume=a.resume, interval=a.checkpoint_interval)
     record = run(spec, out, progress=not a.quiet, resume=a.resume, checkpoint_interval=interval)

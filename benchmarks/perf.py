@@ -49,7 +49,7 @@ def _scaling_case(cells: int, steps: int) -> dict:
     import numpy as np
 
     from benchmarks.scenes import get_scene, resolve
-    from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
+    from benchmarks.scenes.sph_options import SPH_PARAMS, spec_config
     from geometry.particles import sample_particles
     from sph.initial import hydrostatic_initial_density
     from sph.neighbours import make_grid
@@ -62,7 +62,7 @@ def _scaling_case(cells: int, steps: int) -> dict:
                    resolution="ci", dp=None, end_time=None)
     p = spec.params
     dp = p["column_height"] / cells
-    config = sph_config(spec.solver_options, dp=dp, reference_velocity=scene.reference_velocity(p))
+    config = spec_config(spec, dp)
     geometry = scene.build_geometry(p, None)
     parts = sample_particles(geometry, dp, n_layers=WALL_LAYERS)
     margin = (WALL_LAYERS + 1) * dp + config.support

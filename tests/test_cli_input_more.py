@@ -16,7 +16,7 @@ import pytest
 
 from benchmarks.scenes import get_scene, parse_sets, resolve
 from benchmarks.scenes.foam_options import FOAM_PARAMS
-from benchmarks.scenes.sph_options import SPH_PARAMS, sph_config
+from benchmarks.scenes.sph_options import SPH_PARAMS, spec_config, sph_config
 from sph.checkpoint import checkpoint_path, fingerprint, write_checkpoint
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,6 +88,9 @@ RANGES = [
     (["dam-break", "--set", "h_factor=5"], "h_factor='5'"),
     (["dam-break", "--set", "verlet_euler_every=0"], "verlet_euler_every='0'"),
     (["dam-break", "--set", "delta=1.5"], "delta='1.5'"),
+    (["dam-break", "--set", "diffusion_number=0.1"],
+     "diffusion_number=0.1 is not allowed for this scene: 0 (it has no through-flow"),
+    (["dam-break", "--set", "density_diffusion=antuno"], "density_diffusion='antuno'"),
     (["dam-break", "--set", "float32=maybe"], "float32='maybe'"),
     (["dam-break", "--solver", "openfoam", "--set", "max_co=10"], "max_co='10'"),
     (["dam-break", "--solver", "openfoam", "--set", "n_procs=0"], "n_procs='0'"),
@@ -177,7 +180,7 @@ def _fingerprint(sets=()):
     scene = get_scene("hydrostatic")
     spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset=None, sets=parse_sets(list(sets)),
                    resolution="ci", dp=None, end_time=None)
-    config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
+    config = spec_config(spec)
     return fingerprint(config, spec.output_interval)
 
 
@@ -276,11 +279,43 @@ def test_no_slip_option_reaches_the_solver_config(value, expected):
     scene = get_scene("hydraulic-jump")
     spec = resolve(scene, solver="sph", solver_params=SPH_PARAMS, preset="case-5",
                    sets=parse_sets([f"no_slip={value}"]), resolution="ci", dp=None, end_time=None)
-    config = sph_config(spec.solver_options, dp=spec.dp, reference_velocity=scene.reference_velocity(spec.params))
+    config = spec_config(spec)
     assert config.no_slip is expected and config.wall.value == "adami"
     other = sph_config(dict(spec.solver_options, no_slip=not expected), dp=spec.dp,
-                       reference_velocity=scene.reference_velocity(spec.params))
+                       reference_velocity=scene.reference_velocity(spec.params),
+                       reference_discharge=scene.reference_discharge(spec.params))
     assert fingerprint(config, spec.output_interval) != fingerprint(other, spec.output_interval)
+
+
+@pytest.mark.parametrize("scene, preset, sets, resolution, dp", [
+    ("spillway-chute", None, [], "ci", None),
+    ("spillway-chute", None, [], "ci", 0.00677),
+    ("hydraulic-jump", "case-5", ["layout=tank"], "ci", None),
+    ("hydraulic-jump", "case-10", [], "coarse", None),
+])
+def test_density_diffusion_bounded_by_the_through_flow(scene, preset, sets, resolution, dp):
+    """The jump and the chute bound delta by their flow (``diffusion_number`` 0.1,
+    benchmarks.scenes.sph_options): delta h c0 = 0.1 q exactly where that is under the
+    given delta, which --set delta lowers further but cannot raise; 0 restores it."""
+    sc = get_scene(scene)
+
+    def config(extra=()):
+        spec = resolve(sc, solver="sph", solver_params=SPH_PARAMS, preset=preset,
+                       sets=parse_sets([*sets, *extra]), resolution=resolution, dp=dp, end_time=None)
+        return spec_config(spec), sc.reference_discharge(spec.params)
+
+    c, q = config()
+    assert c.delta < 0.1
+    assert c.delta * c.h * c.c0 == pytest.approx(0.1 * q, rel=1e-12)
+    assert config(["delta=0.01"])[0].delta == 0.01
+    assert config(["delta=0.5"])[0].delta == pytest.approx(c.delta, rel=1e-12)
+    assert config(["diffusion_number=0"])[0].delta == 0.1
+
+
+def test_dam_break_keeps_the_given_delta():
+    spec = resolve(get_scene("dam-break"), solver="sph", solver_params=SPH_PARAMS,
+                   preset="lobovsky", sets={}, resolution="ci", dp=None, end_time=None)
+    assert spec_config(spec).delta == 0.1
 
 
 @pytest.mark.parametrize("scene, preset, sets, max_co", [

@@ -162,7 +162,10 @@ def tank_flows():
 # and -41.8 % (3 s, last 1.5 s, held outlet); 2026-12-24: DBC over the weir -45.0 %;
 # Adami with the wall pressure's curvature term (`wall_pressure=fluid_acceleration`,
 # sph.walls; not this layout's default: cases 8-10 went unstable with it) -5.9 %
-# (counted -5.1 %; the hydrostatic extrapolation the same day -5.4 / -6.4 %). The
+# (counted -5.1 %; the hydrostatic extrapolation the same day -5.4 / -6.4 %); with the
+# density diffusion bounded by the jet's flow (delta 0.028, diffusion_number 0.1,
+# benchmarks.scenes.sph_options) -6.7 % (counted -4.7 %), gate_cd 0.931; with delta
+# 0.02 beside it -3.6 % (-4.3 %), 0.962: the window means scatter by a point or two. The
 # ci tolerance on the Adami flow is 8 %: the gap is 4 particles across, the level inlet
 # holds the tank within +-1 cm (0.377 m), and interFoam on the same geometry passes -7.2 %
 # of q (tests/test_foam_tank.py: the lossless head drives a few per cent more than a real

@@ -63,6 +63,11 @@ class Scene(ABC):
         """U of c0 = c0_coefficient U [m/s]: the largest velocity expected; sqrt(g H) here."""
         return math.sqrt(G * self.reference_depth(p))
 
+    def reference_discharge(self, p: dict[str, Any]) -> float | None:
+        """The through-flow per unit width q [m2/s] (the SPH option ``diffusion_number``
+        bounds the density diffusion by it); None: the scene has none (a dam break)."""
+        return None
+
     def reference_length(self, p: dict[str, Any]) -> float:
         """The length a resolution divides: dp = reference_length / cells[resolution]."""
         return self.reference_depth(p)

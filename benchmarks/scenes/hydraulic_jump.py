@@ -216,18 +216,24 @@ class HydraulicJump(Scene):
         """The fastest water of a jump: q over the inflow depth (or the gate opening)."""
         return self.flow(p)[2] / self.reference_length(p)
 
+    def reference_discharge(self, p):
+        """The jump's flow per unit width q."""
+        return self.flow(p)[2]
+
     def solver_defaults(self, solver: str, p) -> dict:
         """SPH (issue 4): laminar + SPS turbulence and walls that do not throttle the flow
         (Adami's hydrostatic extrapolation: with the fluid's own acceleration, sph.walls,
         the tank layouts of cases 8-10 and case 5 at 6 across the gate went unstable,
-        2026-12-24, docs/jump-and-chute.md).
+        2026-12-24, docs/jump-and-chute.md); the density diffusion bounded by the jet's
+        flow (``diffusion_number`` 0.1, benchmarks.scenes.sph_options: case 5's tank layout
+        at ci passed its gate 5.8 % under q with delta = 0.1, 3.6 % with 0.02).
         interFoam: maxCo = maxAlphaCo = 1 (OpenFOAM's damBreak tutorial's). At 0.5 the
         jump's step was held by the air over the roller (6-7.5 m/s against 3.6 m/s in the
         water; the interface Courant number stayed under 0.45): case 5 at ci took 6,967
         steps for 5 s, 2,678 at 1.0, with d1 at the toe 0.0446 / 0.0467 m and d2, Q_down
         within the 5 s window's run-to-run spread (2026-12-22, docs/validation.md)."""
         if solver == "sph":
-            return {"viscosity": "laminar_sps", "wall": "adami"}
+            return {"viscosity": "laminar_sps", "wall": "adami", "diffusion_number": 0.1}
         return {"max_co": 1.0} if solver == "openfoam" else {}
 
     def mesh_bands(self, p) -> tuple[float | None, float | None]:

@@ -7,6 +7,20 @@ The speed of sound is c0 = c0_coefficient * U with the scene's reference velocit
 coefficient 10 keeps the Mach number near 0.1, so density varies by about 1 %
 (Monaghan 1994; thesis eq. 3.31).
 
+``diffusion_number`` N > 0 bounds the density diffusion's diffusivity kappa = delta h c0
+(sph.continuity) by the scene's through-flow per unit width q (`Scene.reference_discharge`):
+delta = min(delta, N q / (h c0)). kappa / q is the ratio of a jet's transit time over its
+own depth d (d / U, q = U d) to the time the diffusion takes to even out the jet's
+pressure across that depth (d^2 / kappa). A conservative diffusion (Molteni's, Fourtakas's
+and Antuono's alike) has no flux through a free surface, so where the pressure across a
+thin jet is not linear in depth (zero at both of its faces over a spillway crest or
+under a gate, positive inside) it raises the faces' pressure toward the inside's: at
+kappa / q ~ 0.5 (delta = 0.1 at 3 particles across the Vattenfall toe depth) the crest
+passed 6.7 % under the WES rating, at N = 0.14 / 0.09 / 0.05 (delta 0.03 / 0.02 / 0.01)
+5.7 / 3.6 / 2.8-3.4 % under it, with the first fluid row as far off the crest at each
+(2026-12-24, docs/jump-and-chute.md). The jump and the chute take N = 0.1 by default;
+0 leaves delta as given (the dam breaks, which have no through-flow).
+
 ``width3d`` > 0 runs the scene in 3D: its x-z section extruded over that width (a whole
 number of dp) between two side walls of the scene's wall layers (sph.run).
 """
@@ -35,6 +49,9 @@ SPH_PARAMS: tuple[Param, ...] = (
     Param("density_diffusion", str, DensityDiffusion.FOURTAKAS.value, doc="density diffusion term",
           choices=_values(DensityDiffusion)),
     Param("delta", float, 0.1, doc="density diffusion coefficient", lo=0.0, hi=1.0),
+    Param("diffusion_number", float, 0.0, doc="> 0: delta at most this times q / (h c0), q the "
+          "scene's through-flow per unit width (the diffusion's diffusivity against the jet's "
+          "transport); 0: delta as given", lo=0.0, hi=10.0),
     Param("shepard_every", int, 0, "steps", "Shepard density filter period; 0: off", lo=0, hi=10000),
     Param("xsph_eps", float, 0.0, doc="XSPH coefficient (thesis 3.34); 0: off", lo=0.0, hi=1.0),
     Param("integrator", str, Integrator.SYMPLECTIC.value, doc="time integration", choices=_values(Integrator)),
@@ -65,14 +82,37 @@ SPH_PARAMS: tuple[Param, ...] = (
 )
 
 
+def resolved_delta(options: dict, *, dp: float, c0: float,
+                   reference_discharge: float | None) -> float:
+    """delta, bounded by ``diffusion_number`` q / (h c0) when that is > 0 (module docstring);
+    SceneError when it is asked for in a scene without a through-flow."""
+    number = options.get("diffusion_number", 0.0)
+    if not number:
+        return options["delta"]
+    if not reference_discharge or not math.isfinite(reference_discharge) or reference_discharge <= 0:
+        raise SceneError(f"diffusion_number={number!r} is not allowed for this scene: 0 (it has no "
+                         "through-flow q to bound the density diffusion by)")
+    return min(options["delta"], number * reference_discharge / (options["h_factor"] * dp * c0))
+
+
+def spec_config(spec, dp: float | None = None) -> SolverConfig:
+    """`sph_config` of a resolved run (a `RunSpec`), at its dp unless `dp` is given."""
+    p = spec.params
+    return sph_config(spec.solver_options, dp=spec.dp if dp is None else dp,
+                      reference_velocity=spec.scene.reference_velocity(p),
+                      reference_discharge=spec.scene.reference_discharge(p))
+
+
 def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: float = 9.81,
-               periodic_x: float = 0.0) -> SolverConfig:
-    """SolverConfig from resolved SPH options; SceneError if the combination is invalid."""
+               periodic_x: float = 0.0, reference_discharge: float | None = None) -> SolverConfig:
+    """SolverConfig from resolved SPH options; SceneError if the combination is invalid.
+    reference_discharge: the scene's through-flow per unit width [m2/s] (None: none)."""
     c0 = options["c0"] or options["c0_coefficient"] * reference_velocity
     kwargs = {k: options[k] for k in (
-        "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion", "delta",
+        "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion",
         "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "no_slip",
         "wall_pressure", "float32", "outlet_sponge")}
+    kwargs["delta"] = resolved_delta(options, dp=dp, c0=c0, reference_discharge=reference_discharge)
     dim, width = 2, 0.0
     if options.get("width3d", 0.0) > 0.0:
         ny = int(round(options["width3d"] / dp))

@@ -109,14 +109,22 @@ class SpillwayChute(Scene):
         d = self._derived(p)
         return d["q_rating"] / d["d1_lossless"]
 
+    def reference_discharge(self, p):
+        """The crest's rated flow per unit width, q = C He^1.5."""
+        return self._derived(p)["q_rating"]
+
     def solver_defaults(self, solver: str, p) -> dict:
         """SPH: laminar + SPS, Adami walls that carry each fluid neighbour's own
         acceleration to the wall (sph.walls): the flow turns over the crest at 2-3 g of
         centripetal acceleration, where the hydrostatic extrapolation pushes the first
-        fluid row off the crest."""
+        fluid row off the crest; the density diffusion bounded by the crest's flow
+        (``diffusion_number`` 0.1, benchmarks.scenes.sph_options: with delta = 0.1 at ci
+        it evened out the pressure across the crest's nappe and the crest passed 6.7 %
+        under the rating, at delta = 0.02 3.6 %)."""
         if solver != "sph":
             return {}
-        return {"viscosity": "laminar_sps", "wall": "adami", "wall_pressure": "fluid_acceleration"}
+        return {"viscosity": "laminar_sps", "wall": "adami", "wall_pressure": "fluid_acceleration",
+                "diffusion_number": 0.1}
 
     def build_geometry(self, p, out_dir: Path | None):
         return build_spillway_chute(hd=p["hd"], head=p["head"] or None, crest_height=p["crest_height"],
