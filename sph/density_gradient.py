@@ -32,7 +32,7 @@ import numpy as np
 from sph.config import SolverConfig
 from sph.jit import njit
 from sph.kernels import make_kernel
-from sph.neighbours import Grid, make_row_walk
+from sph.neighbours import Grid, make_row_walk, pair_offset
 
 #: det of the renormalization matrix under which a particle's support is too sparse
 #: for a gradient (the full support's matrix is the identity, det 1)
@@ -75,13 +75,7 @@ def make_density_gradient(config: SolverConfig, grid: Grid):
                 lo, hi, sh = neighbour_row(start, c, ix, row)
                 for jj in range(lo, hi):
                     j = np.uint64(jj)
-                    dx = x[i] - (x[j] + sh)
-                    dz = z[i] - z[j]
-                    dy = 0.0
-                    r2 = dx * dx + dz * dz
-                    if three:
-                        dy = y[i] - y[j]
-                        r2 += dy * dy
+                    dx, dy, dz, r2 = pair_offset(x, y, z, i, j, sh, three)
                     vf = mass[j] * inv_rho[j] * fac_kernel(r2) * fluid[j]
                     mxx -= vf * dx * dx
                     mxz -= vf * dx * dz

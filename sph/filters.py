@@ -18,7 +18,7 @@ import numpy as np
 from sph.config import SolverConfig
 from sph.jit import njit
 from sph.kernels import make_kernel
-from sph.neighbours import Grid, make_row_walk
+from sph.neighbours import Grid, make_row_walk, pair_offset
 
 
 @lru_cache(maxsize=None)
@@ -46,12 +46,7 @@ def make_shepard(config: SolverConfig, grid: Grid):
                 lo, hi, sh = neighbour_row(start, c, ix, row)
                 for jj in range(lo, hi):
                     j = np.uint64(jj)
-                    dx = x[i] - (x[j] + sh)
-                    dz = z[i] - z[j]
-                    r2 = dx * dx + dz * dz
-                    if three:
-                        dy = y[i] - y[j]
-                        r2 += dy * dy
+                    r2 = pair_offset(x, y, z, i, j, sh, three)[3]
                     wij = w_kernel(r2) * mass[j]
                     num += wij
                     den += wij * inv_rho[j]

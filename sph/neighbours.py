@@ -223,6 +223,20 @@ def make_row_walk(grid: Grid):
     return span * span * nparts, neighbour_row3
 
 
+@njit(inline="always", fastmath=True)
+def pair_offset(x, y, z, i, j, sh, three):
+    """(dx, dy, dz, r2): x_i - x_j with the periodic shift sh of j's row in x, and its
+    squared length; dy = 0 unless `three` (2D rows are (x, z): pass z as y too)."""
+    dx = x[i] - (x[j] + sh)
+    dz = z[i] - z[j]
+    dy = 0.0
+    r2 = dx * dx + dz * dz
+    if three:
+        dy = y[i] - y[j]
+        r2 += dy * dy
+    return dx, dy, dz, r2
+
+
 @njit(parallel=LIGHT_PARALLEL)
 def gather_rows(src, order, n, scratch):
     """scratch[:, i] = src[:, order[i]], then copied back into src (in-place reorder)."""

@@ -16,9 +16,10 @@ import math
 import numpy as np
 import pytest
 
+from cell_sort import sort_by_cell
 from sph.config import SolverConfig
 from sph.interactions import make_interactions
-from sph.neighbours import make_grid, make_neighbour_functions
+from sph.neighbours import make_grid
 
 DP = 0.01
 LOWER = (0.0, 0.0, 0.0)
@@ -52,18 +53,8 @@ def _sorted_run(config, pos, vel, rho, fluid, tau=None, period=0.0):
     """Sort by cell and call the compiled loop; arrays back in the original order."""
     upper = (LOWER[0] + period,) + UPPER[1:] if period else UPPER
     grid = make_grid(3, LOWER, upper, config.support, period_x=period)
-    assign_cells, counting_sort, _ = make_neighbour_functions(grid)
     n = pos.shape[1]
-    cell = np.zeros(n, np.int64)
-    order = np.zeros(n, np.int64)
-    start = np.zeros(grid.ncells + 2, np.int64)
-    p = pos.copy()
-    assign_cells(n, p, cell)
-    counting_sort(n, cell, start, order)
-    assert int(start[grid.ncells]) == n  # the cloud lies inside the grid
-    o = order
-    p = np.ascontiguousarray(p[:, o])
-    assign_cells(n, p, cell)
+    p, cell, start, o = sort_by_cell(grid, pos)
     b = config.tait_b
     r = rho[o].copy()
     press = b * ((r / config.rho0) ** config.gamma - 1.0)
@@ -190,17 +181,10 @@ def test_3d_row_walk_finds_exactly_the_brute_force_pairs():
         upper = (LOWER[0] + period,) + UPPER[1:] if period else UPPER
         support = 0.025
         grid = make_grid(3, LOWER, upper, support, period_x=period)
-        assign_cells, counting_sort, _ = make_neighbour_functions(grid)
         n_rows, neighbour_row = make_row_walk(grid)
         pos, *_ = _cloud(11, 500, 0)
         n = pos.shape[1]
-        cell = np.zeros(n, np.int64)
-        order = np.zeros(n, np.int64)
-        start = np.zeros(grid.ncells + 2, np.int64)
-        assign_cells(n, pos, cell)
-        counting_sort(n, cell, start, order)
-        ps = np.ascontiguousarray(pos[:, order])
-        assign_cells(n, ps, cell)
+        ps, cell, start, order = sort_by_cell(grid, pos)
         found = set()
         for i in range(n):
             c = int(cell[i])

@@ -19,10 +19,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cell_sort import sort_by_cell
 from sph.config import SolverConfig
 from sph.density_gradient import DET_MIN, make_density_gradient
 from sph.interactions import make_interactions
-from sph.neighbours import make_grid, make_neighbour_functions
+from sph.neighbours import make_grid
 
 DP = 0.01
 C0 = 20.0
@@ -46,15 +47,7 @@ def _run(dim: int, kind: str, bump: bool = False):
     lower = (0.0,) * dim
     upper = tuple(pos.max(axis=1) + 0.05)
     grid = make_grid(dim, lower, upper, config.support)
-    assign_cells, counting_sort, _ = make_neighbour_functions(grid)
-    cell = np.zeros(n, np.int64)
-    order = np.zeros(n, np.int64)
-    start = np.zeros(grid.ncells + 2, np.int64)
-    p = pos.copy()
-    assign_cells(n, p, cell)
-    counting_sort(n, cell, start, order)
-    p = np.ascontiguousarray(p[:, order])
-    assign_cells(n, p, cell)
+    p, cell, start, _ = sort_by_cell(grid, pos)
     rho = config.rho0 + (GRAD[dim][:, None] * (p - p.mean(axis=1, keepdims=True))).sum(axis=0)
     centre = int(np.argmin(((p - p.mean(axis=1, keepdims=True)) ** 2).sum(axis=0)))
     if bump:
