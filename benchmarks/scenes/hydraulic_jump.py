@@ -225,8 +225,10 @@ class HydraulicJump(Scene):
         (Adami's hydrostatic extrapolation: with the fluid's own acceleration, sph.walls,
         the tank layouts of cases 8-10 and case 5 at 6 across the gate went unstable,
         2026-12-24, docs/jump-and-chute.md); the density diffusion bounded by the jet's
-        flow (``diffusion_number`` 0.1, benchmarks.scenes.sph_options: case 5's tank layout
-        at ci passed its gate 5.8 % under q with delta = 0.1, 3.6 % with 0.02).
+        flow as the chute's (``diffusion_number`` 0.1, benchmarks.scenes.sph_options; on
+        the gate the effect is within the window means' scatter: case 5's tank layout at
+        ci -5.8 / -6.7 % of q sampled, -6.1 / -4.7 % counted, with delta 0.1 / 0.028;
+        case 1 -9.9 / -9.4 %).
         interFoam: maxCo = maxAlphaCo = 1 (OpenFOAM's damBreak tutorial's). At 0.5 the
         jump's step was held by the air over the roller (6-7.5 m/s against 3.6 m/s in the
         water; the interface Courant number stayed under 0.45): case 5 at ci took 6,967
