@@ -50,6 +50,14 @@ def test_chute_runs_stable_through_its_open_boundaries(chute):
     assert mon["max_escaped"] == 0 and mon["inflow_particles"] > 0 and mon["outflow_particles"] > 0
 
 
+def test_chute_ran_with_its_density_diffusion_bounded_by_the_crest_flow(chute, chute4):
+    """The figures above are the bound's (delta h c0 = 0.1 q, ``diffusion_number``): the
+    runs' own record of it (summary.json), at both spacings."""
+    for s in (chute, chute4):
+        assert s["diffusion_number"] == pytest.approx(0.1, rel=1e-9)
+        assert s["delta"] < 0.1
+
+
 def test_chute_flow_stays_weakly_compressible(chute_run):
     """With c0 = 10 U_max the weakly compressible flow keeps |rho / rho0 - 1| of the
     order of the Mach number squared, 1 %. Judged at every output time (the largest
