@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.scenes import RunSpec, SceneError, Series
-from benchmarks.scenes.sph_options import SPH_PARAMS, spec_config
+from benchmarks.scenes.sph_options import SPH_PARAMS, diffusion_number, spec_config
 from benchmarks.summary import now, write_summary
 from geometry.model import BoundaryKind
 from geometry.probes import FlowSection
@@ -100,13 +100,6 @@ def _geometry(spec: RunSpec, out: Path):
         raise SceneError(str(err)) from None
 
 
-def _diffusion_number(spec: RunSpec, config) -> float | None:
-    """delta h c0 / q, the density diffusion's diffusivity over the scene's through-flow
-    (benchmarks.scenes.sph_options); None for a scene without one."""
-    q = spec.scene.reference_discharge(spec.params)
-    return None if not q else config.delta * config.h * config.c0 / q
-
-
 def check_control_options(spec: RunSpec) -> None:
     """SceneError (before any geometry, compilation or meshing) for the solver options a
     boundary control rules out: SPH in 3D (a moving outlet level is 2D only,
@@ -166,7 +159,8 @@ def _run_sph(spec: RunSpec, geometry, config, out: Path, progress: bool, resume:
     rec = _base_record(spec)
     rec.update({
         "c0": config.c0, "h": config.h, "delta": config.delta,
-        "diffusion_number": _diffusion_number(spec, config), "stages": list(res.stages),
+        "diffusion_number": diffusion_number(config, spec.scene.reference_discharge(spec.params)),
+        "stages": list(res.stages),
         "n_particles": res.n_particles, "n_fluid": res.n_fluid, "n_steps": res.n_steps,
         "t_end": res.t_end, "wall_time_s": res.wall_time_s, "cpu_time_s": res.cpu_time_s,
         "compile_time_s": res.compile_time_s, "peak_memory_mb": res.peak_memory_mb,

@@ -13,8 +13,10 @@ for the notation: F, dx, dz, r2, vr, inv = 1 / ((r2 + eta2)(rho_i + rho_j))).
     with the renormalized gradients of sph.density_gradient: any linear density field
     (a hydrostatic column, or a pressure field that is not hydrostatic) diffuses nothing,
     at a free surface or a wall as inside, where Fourtakas's term leaves the difference
-    between the actual gradient and the hydrostatic one (over a spillway crest, where the
-    nappe is near free fall, a first-order source at the truncated supports).
+    between the actual gradient and the hydrostatic one at the truncated supports. (On the
+    ci spillway crest the two read the same crest flow, 2026-12-24: what the diffusion
+    costs there is its evening-out of the nappe's curved pressure profile, which neither
+    removes; benchmarks.scenes.sph_options ``diffusion_number``.)
   With x_ji . grad_i W_ij = -F r2 the term is
   -2 delta h c0 (drho) F r2 / (r2 + eta2) m_j / rho_j, and 1/(r2 + eta2) = inv (rho_i+rho_j);
   the linear part enters as drho -= lin, lin = -(g_i + g_j) . (x_i - x_j) / 2 (0 unless

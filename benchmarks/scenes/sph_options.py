@@ -95,6 +95,13 @@ def resolved_delta(options: dict, *, dp: float, c0: float,
     return min(options["delta"], number * reference_discharge / (options["h_factor"] * dp * c0))
 
 
+def diffusion_number(config: SolverConfig, reference_discharge: float | None) -> float | None:
+    """kappa / q = delta h c0 / q of a resolved configuration (None without a through-flow)."""
+    if not reference_discharge:
+        return None
+    return config.delta * config.h * config.c0 / reference_discharge
+
+
 def spec_config(spec, dp: float | None = None) -> SolverConfig:
     """`sph_config` of a resolved run (a `RunSpec`), at its dp unless `dp` is given."""
     p = spec.params
