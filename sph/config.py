@@ -73,6 +73,13 @@ class WallPressure(Enum):
     FLUID_ACCELERATION = "fluid_acceleration"  # each fluid neighbour's own (g - a_f)
 
 
+class WallFunction(Enum):
+    """Shear stress of the walls on the fluid (sph.wall_function)."""
+
+    NONE = "none"  # the laminar term's no-slip (Adami) or DBC's
+    SMOOTH = "smooth"  # Reichardt's (1951) law of a smooth wall, Adami walls only
+
+
 class ConfigError(ValueError):
     """Invalid configuration value: the message names the field, the value, what is allowed."""
 
@@ -122,6 +129,7 @@ class SolverConfig:
     body_force_x: float = 0.0  # uniform body force per unit mass along x [m/s^2] (channel flows)
     no_slip: bool = True  # Adami walls: extrapolated wall velocity for no-slip (False: free slip)
     wall_pressure: WallPressure = WallPressure.HYDROSTATIC  # Adami walls (sph.walls)
+    wall_function: WallFunction = WallFunction.NONE  # the walls' turbulent shear (sph.wall_function)
     width: float = 0.0  # 3D: the width of the fluid slice [m] (per-unit-width probes)
     open_boundaries: bool = False  # inlet/outlet buffer zones (sph.open_boundaries) are built
     # absorbing layer ahead of every held-level outlet, its length in held depths H (0: none;
@@ -139,6 +147,7 @@ class SolverConfig:
             "integrator": Integrator,
             "wall": Wall,
             "wall_pressure": WallPressure,
+            "wall_function": WallFunction,
         }
         for name, enum in enums.items():
             value = getattr(self, name)
@@ -183,6 +192,14 @@ class SolverConfig:
                   "0 with the Verlet integrator (counting needs the symplectic start-of-step positions)")
         if not isinstance(self.verlet_euler_every, int) or self.verlet_euler_every < 1:
             _fail("verlet_euler_every", self.verlet_euler_every, "an integer >= 1")
+        if self.wall_function is not WallFunction.NONE:
+            needs = [(self.wall is Wall.ADAMI and self.no_slip, "Adami walls with no-slip"),
+                     (self.laminar, "the laminar viscosity (laminar or laminar_sps)"),
+                     (self.nu > 0.0, "nu > 0")]
+            missing = [what for ok, what in needs if not ok]
+            if missing:
+                _fail("wall_function", self.wall_function.value, "'none' unless the run has "
+                      + ", ".join(what for _, what in needs) + f" (this one lacks: {', '.join(missing)})")
 
     @property
     def h(self) -> float:
@@ -212,6 +229,11 @@ class SolverConfig:
     def carries_acceleration(self) -> bool:
         """The reorder carries the accelerations (Adami walls that read the fluid's own)."""
         return self.wall is Wall.ADAMI and self.wall_pressure is WallPressure.FLUID_ACCELERATION
+
+    @property
+    def wall_shear(self) -> bool:
+        """A wall function gives the walls' shear stress (sph.wall_function)."""
+        return self.wall_function is not WallFunction.NONE
 
     @property
     def sps(self) -> bool:

@@ -12,6 +12,10 @@
   use the wall's extrapolated velocity v_j + wall_dv_j, the continuity and the time-step
   bound its body velocity v_j (Adami et al. 2012, sec. 2.3).
 
+With a wall function (``config.wall_function``, sph.wall_function) fluid i also gathers
+G_i = sum_wall V_j grad_i W_ij and its nearest wall particle; the walls' laminar pair term
+is then left out and the law of the wall's shear -2 u*^2 |G_i| t_i added instead.
+
 Open-boundary buffer particles (kinds inlet/outlet) count as fluid neighbours; the
 integrator ignores the sums computed for them. A uniform body force ``body_force_x``
 (channel flows) is added beside gravity.
@@ -41,6 +45,7 @@ from sph.kernels import make_kernel
 from sph.momentum import make_viscosity, pressure_pair
 from sph.neighbours import Grid, make_row_walk
 from sph.sps import sps_force_pair
+from sph.wall_function import make_wall_shear, wall_pair_weights
 from sph.xsph import xsph_pair
 
 FLUID = 0
@@ -64,6 +69,10 @@ def make_interactions(config: SolverConfig, grid: Grid):
     gx = config.body_force_x
     dbc = config.wall is Wall.DBC
     no_slip = (not dbc) and config.no_slip  # Adami: the viscous terms see 2 v_b - v~ at walls
+    wf_on = config.wall_shear  # the law of the wall instead of the walls' laminar term
+    wall_shear = make_wall_shear()
+    nu = config.nu
+    half_dp = 0.5 * config.dp
     ncx = grid.shape[0]
     n_rows, neighbour_row = make_row_walk(grid)
 
@@ -119,6 +128,12 @@ def make_interactions(config: SolverConfig, grid: Grid):
             tzi = 0.0
             gxi = 0.0
             gzi = 0.0
+            gwx = 0.0
+            gwz = 0.0
+            r16 = 0.0
+            uwx = 0.0
+            uwz = 0.0
+            wsum = 0.0
             if grad_on:
                 gxi = grad_rho[0, i]
                 gzi = grad_rho[1, i]
@@ -150,9 +165,19 @@ def make_interactions(config: SolverConfig, grid: Grid):
                     inv = 1.0 / (r2eta * rho_sum)
                     px, pz = pressure_pair(mj, f, dx, dz, pri + p_rho2[j])
                     qx, qz = viscosity(mj, f, dx, dz, r2, dvx, dvz, vr_v, ci + cs[j], inv)
+                    fj = fluid[j]
+                    if wf_on:  # the wall's shear comes from the law of the wall (below)
+                        qx *= fj
+                        qz *= fj
+                        wv, q16 = wall_pair_weights(fj, mj, inv_rho[j], f, rho_sum, inv)
+                        r16 += q16  # the nearest wall particle's distance, as a norm
+                        wsum += wv  # G and the walls' velocity near i
+                        gwx += wv * dx
+                        gwz += wv * dz
+                        uwx += wv * vx[j]
+                        uwz += wv * vz[j]
                     ax += px + qx
                     az += pz + qz
-                    fj = fluid[j]
                     lin = 0.0
                     if grad_on:
                         lin = -0.5 * ((gxi + grad_rho[0, j]) * dx + (gzi + grad_rho[1, j]) * dz)
@@ -177,6 +202,14 @@ def make_interactions(config: SolverConfig, grid: Grid):
                         wx, wz = xsph_pair(mj, w_kernel(r2), dvx, dvz, r2eta, inv, fj)
                         sx += wx
                         sz += wz
+            if wf_on and wsum != 0.0:
+                # (sum_wall (r2 + eta2)^-8)^(-1/8) - eta2 <= the nearest wall particle's r2,
+                # as the time step's L4 norm: it vectorises where a running min does not
+                r2w = r16 ** -0.125 - eta2
+                wx, _, wz = wall_shear(gwx, 0.0, gwz, vxi - uwx / wsum, 0.0, vzi - uwz / wsum,
+                                       r2w, half_dp, nu)
+                ax += wx
+                az += wz
             ace[0, i] = ax + gx
             ace[1, i] = az - g
             arho[i] = dr

@@ -11,7 +11,9 @@ Per pair, with dx, dy, dz = x_i - x_j and v_ij = v_i - v_j:
   SPS        m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . F (dx, dy, dz)  (3.28, six components)
   continuity m_j v_ij . F (dx, dy, dz) + density diffusion (Molteni / Fourtakas)
   XSPH       m_j / rho_ij v_ji W_ij                                 (3.34)
-and the velocity gradient for SPS, grad v_i = -sum_j V_j v_ij (x) grad_i W_ij (9 terms).
+and the velocity gradient for SPS, grad v_i = -sum_j V_j v_ij (x) grad_i W_ij (9 terms);
+with a wall function (sph.wall_function) the law of the wall's shear instead of the walls'
+laminar pair term, as in 2D.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from sph.kernels import make_kernel
 from sph.momentum import make_viscosity, pressure_pair3
 from sph.neighbours import Grid, make_row_walk
 from sph.sps import sps_force_pair3
+from sph.wall_function import make_wall_shear, wall_pair_weights
 from sph.xsph import xsph_pair3
 
 
@@ -44,6 +47,10 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
     gx = config.body_force_x
     dbc = config.wall is Wall.DBC
     no_slip = (not dbc) and config.no_slip
+    wf_on = config.wall_shear  # the law of the wall instead of the walls' laminar term
+    wall_shear = make_wall_shear()
+    nu = config.nu
+    half_dp = 0.5 * config.dp
     ncx = grid.shape[0]
     n_rows, neighbour_row = make_row_walk(grid)
 
@@ -114,6 +121,14 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
             gxi = 0.0
             gyi = 0.0
             gzi = 0.0
+            gwx = 0.0
+            gwy = 0.0
+            gwz = 0.0
+            r16 = 0.0
+            uwx = 0.0
+            uwy = 0.0
+            uwz = 0.0
+            wsum = 0.0
             if grad_on:
                 gxi = grad_rho[0, i]
                 gyi = grad_rho[1, i]
@@ -152,10 +167,23 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
                     inv = 1.0 / (r2eta * rho_sum)
                     px, py, pz = pressure_pair3(mj, f, dx, dy, dz, pri + p_rho2[j])
                     qx, qy, qz = viscosity(mj, f, dx, dy, dz, r2, dvx, dvy, dvz, vr_v, ci + cs[j], inv)
+                    fj = fluid[j]
+                    if wf_on:  # the wall's shear comes from the law of the wall (below)
+                        qx *= fj
+                        qy *= fj
+                        qz *= fj
+                        wv, q16 = wall_pair_weights(fj, mj, inv_rho[j], f, rho_sum, inv)
+                        r16 += q16  # the nearest wall particle's distance, as a norm
+                        wsum += wv  # G and the walls' velocity near i
+                        gwx += wv * dx
+                        gwy += wv * dy
+                        gwz += wv * dz
+                        uwx += wv * vx[j]
+                        uwy += wv * vy[j]
+                        uwz += wv * vz[j]
                     ax += px + qx
                     ay += py + qy
                     az += pz + qz
-                    fj = fluid[j]
                     lin = 0.0
                     if grad_on:
                         lin = -0.5 * ((gxi + grad_rho[0, j]) * dx + (gyi + grad_rho[1, j]) * dy
@@ -189,6 +217,15 @@ def make_interactions3d(config: SolverConfig, grid: Grid):
                         sx += wx
                         sy += wy
                         sz += wz
+            if wf_on and wsum != 0.0:
+                # (sum_wall (r2 + eta2)^-8)^(-1/8) - eta2 <= the nearest wall particle's r2,
+                # as the time step's L4 norm: it vectorises where a running min does not
+                r2w = r16 ** -0.125 - eta2
+                fx, fy, fz = wall_shear(gwx, gwy, gwz, vxi - uwx / wsum, vyi - uwy / wsum,
+                                        vzi - uwz / wsum, r2w, half_dp, nu)
+                ax += fx
+                ay += fy
+                az += fz
             ace[0, i] = ax + gx
             ace[1, i] = ay
             ace[2, i] = az - g

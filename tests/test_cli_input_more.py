@@ -98,6 +98,9 @@ RANGES = [
     (["hydraulic-jump", "--solver", "openfoam", "--set", "no_slip=false", "--set",
       "turbulence=kOmegaSST"], "no_slip=False is not allowed: only true with turbulence='kOmegaSST'"),
     (["hydraulic-jump", "--set", "tailwater=sluice"], "tailwater='sluice'"),
+    (["hydraulic-jump", "--set", "wall=dbc", "--set", "wall_function=smooth"],
+     "wall_function='smooth' is not allowed: 'none' unless the run has Adami walls"),
+    (["hydraulic-jump", "--set", "wall_function=rough"], "wall_function='rough'"),
     (["hydraulic-jump", "--solver", "openfoam", "--set", "tailwater=toe", "--set", "n_procs=2"],
      "n_procs=2 is not allowed with this scene's boundary control"),
     (["hydraulic-jump", "--set", "tailwater=toe", "--set", "width3d=0.1"],
@@ -285,6 +288,20 @@ def test_no_slip_option_reaches_the_solver_config(value, expected):
                        reference_velocity=scene.reference_velocity(spec.params),
                        reference_discharge=scene.reference_discharge(spec.params))
     assert fingerprint(config, spec.output_interval) != fingerprint(other, spec.output_interval)
+
+
+@pytest.mark.parametrize("sets, expected", [
+    ([], "none"), (["wall_function=auto"], "smooth"), (["wall_function=auto", "layout=tank"], "smooth"),
+    (["wall_function=auto", "wall=dbc"], "none"), (["wall_function=auto", "no_slip=false"], "none"),
+    (["wall_function=auto", "viscosity=artificial"], "none"), (["wall_function=smooth"], "smooth"),
+])
+def test_the_jump_takes_the_wall_function_where_it_applies(sets, expected):
+    """wall_function=auto: Reichardt's smooth wall with Adami no-slip walls and a laminar
+    viscosity (sph.wall_function), none with DBC, free slip or the artificial viscosity;
+    the jump's default is none (benchmarks.scenes.hydraulic_jump.solver_defaults)."""
+    spec = resolve(get_scene("hydraulic-jump"), solver="sph", solver_params=SPH_PARAMS,
+                   preset="case-5", sets=parse_sets(sets), resolution="ci", dp=None, end_time=None)
+    assert spec_config(spec).wall_function.value == expected
 
 
 @pytest.mark.parametrize("scene, preset, sets, resolution, dp", [

@@ -30,7 +30,7 @@ import math
 
 from benchmarks.scenes.params import Param, SceneError
 from sph.config import (ConfigError, DensityDiffusion, Integrator, Kernel, SolverConfig,
-                        Viscosity, Wall, WallPressure)
+                        Viscosity, Wall, WallFunction, WallPressure)
 
 
 def _values(enum) -> tuple[str, ...]:
@@ -64,6 +64,11 @@ SPH_PARAMS: tuple[Param, ...] = (
           "gradient that carries the fluid's pressure to a wall particle: gravity alone (Adami "
           "et al. 2012 eq. 27 for a fixed wall) or each fluid neighbour's own acceleration (the "
           "curvature term of flow along a curved wall; sph.walls)", choices=_values(WallPressure)),
+    Param("wall_function", str, WallFunction.NONE.value, doc="the walls' shear stress: none (the "
+          "laminar term's no-slip), smooth (Reichardt's law of a smooth wall at the first "
+          "particles: the turbulent boundary layer the resolution cannot hold; Adami no-slip "
+          "walls and a laminar viscosity only; sph.wall_function) or auto (smooth where those "
+          "hold, none otherwise)", choices=("auto",) + _values(WallFunction)),
     Param("float32", bool, False, doc="single-precision particle arrays"),
     Param("outlet_sponge", float, 3.0, doc="absorbing layer ahead of a held-level outlet, its "
           "length in held depths (sph.open_boundaries); 0: none", lo=0.0, hi=20.0),
@@ -95,6 +100,18 @@ def resolved_delta(options: dict, *, dp: float, c0: float,
     return min(options["delta"], number * reference_discharge / (options["h_factor"] * dp * c0))
 
 
+def resolved_wall_function(options: dict) -> str:
+    """``wall_function``, with auto resolved: smooth with Adami no-slip walls and a laminar
+    viscosity (what the law of the wall replaces), none otherwise (DBC, free slip, the
+    artificial viscosity)."""
+    value = options.get("wall_function", WallFunction.NONE.value)
+    if value != "auto":
+        return value
+    fits = (options["wall"] == Wall.ADAMI.value and options["no_slip"]
+            and options["viscosity"] != Viscosity.ARTIFICIAL.value and options["nu"] > 0.0)
+    return WallFunction.SMOOTH.value if fits else WallFunction.NONE.value
+
+
 def diffusion_number(config: SolverConfig, reference_discharge: float | None) -> float | None:
     """kappa / q = delta h c0 / q of a resolved configuration (None without a through-flow)."""
     if not reference_discharge:
@@ -118,7 +135,8 @@ def sph_config(options: dict, *, dp: float, reference_velocity: float, gravity: 
     kwargs = {k: options[k] for k in (
         "kernel", "h_factor", "viscosity", "alpha", "nu", "density_diffusion",
         "shepard_every", "xsph_eps", "integrator", "verlet_euler_every", "cfl", "wall", "no_slip",
-        "wall_pressure", "float32", "outlet_sponge")}
+        "wall_pressure", "wall_function", "float32", "outlet_sponge")}
+    kwargs["wall_function"] = resolved_wall_function(options)
     kwargs["delta"] = resolved_delta(options, dp=dp, c0=c0, reference_discharge=reference_discharge)
     dim, width = 2, 0.0
     if options.get("width3d", 0.0) > 0.0:
