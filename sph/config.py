@@ -84,6 +84,19 @@ class ConfigError(ValueError):
     """Invalid configuration value: the message names the field, the value, what is allowed."""
 
 
+#: what a wall function needs (sph.wall_function): the wall's laminar term it replaces
+WALL_FUNCTION_NEEDS = ("Adami walls with no-slip", "the laminar viscosity (laminar or laminar_sps)",
+                       "nu > 0")
+
+
+def wall_function_lacks(wall, no_slip: bool, viscosity, nu: float) -> list[str]:
+    """The entries of WALL_FUNCTION_NEEDS a run with these settings lacks (enums or their
+    values); empty where a wall function applies."""
+    ok = (Wall(wall) is Wall.ADAMI and bool(no_slip),
+          Viscosity(viscosity) in (Viscosity.LAMINAR, Viscosity.LAMINAR_SPS), nu > 0.0)
+    return [what for fits, what in zip(ok, WALL_FUNCTION_NEEDS) if not fits]
+
+
 def _fail(field: str, value, allowed: str) -> None:
     raise ConfigError(f"{field}={value!r} is not allowed: {allowed}")
 
@@ -193,13 +206,10 @@ class SolverConfig:
         if not isinstance(self.verlet_euler_every, int) or self.verlet_euler_every < 1:
             _fail("verlet_euler_every", self.verlet_euler_every, "an integer >= 1")
         if self.wall_function is not WallFunction.NONE:
-            needs = [(self.wall is Wall.ADAMI and self.no_slip, "Adami walls with no-slip"),
-                     (self.laminar, "the laminar viscosity (laminar or laminar_sps)"),
-                     (self.nu > 0.0, "nu > 0")]
-            missing = [what for ok, what in needs if not ok]
+            missing = wall_function_lacks(self.wall, self.no_slip, self.viscosity, self.nu)
             if missing:
                 _fail("wall_function", self.wall_function.value, "'none' unless the run has "
-                      + ", ".join(what for _, what in needs) + f" (this one lacks: {', '.join(missing)})")
+                      + ", ".join(WALL_FUNCTION_NEEDS) + f" (this one lacks: {', '.join(missing)})")
 
     @property
     def h(self) -> float:

@@ -30,7 +30,7 @@ import math
 
 from benchmarks.scenes.params import Param, SceneError
 from sph.config import (ConfigError, DensityDiffusion, Integrator, Kernel, SolverConfig,
-                        Viscosity, Wall, WallFunction, WallPressure)
+                        Viscosity, Wall, WallFunction, WallPressure, wall_function_lacks)
 
 
 def _values(enum) -> tuple[str, ...]:
@@ -107,9 +107,8 @@ def resolved_wall_function(options: dict) -> str:
     value = options.get("wall_function", WallFunction.NONE.value)
     if value != "auto":
         return value
-    fits = (options["wall"] == Wall.ADAMI.value and options["no_slip"]
-            and options["viscosity"] != Viscosity.ARTIFICIAL.value and options["nu"] > 0.0)
-    return WallFunction.SMOOTH.value if fits else WallFunction.NONE.value
+    lacks = wall_function_lacks(options["wall"], options["no_slip"], options["viscosity"], options["nu"])
+    return WallFunction.NONE.value if lacks else WallFunction.SMOOTH.value
 
 
 def diffusion_number(config: SolverConfig, reference_discharge: float | None) -> float | None:
