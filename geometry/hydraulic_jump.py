@@ -370,9 +370,11 @@ def build_hydraulic_jump(*, layout: str = "tank", d1: float = CASE5_D1,
         lip_top = a + (0.5 * t if gate_lip == "round" else 0.0)
         if tank_depth is None:  # the lossless head: the opening must make a supercritical jet
             yc = critical_depth(qq)
+            # a flat lip's jet, Cc a; a round lip's gap itself (its Cc follows from the gap)
+            jet = 1.0 if cc is None else cc
             gap = "gap" if cc is None else f"jet (Cc a, Cc = {cc:g} for the {gate_lip} lip)"
-            _check((cc or 1.0) * a < yc, "gate_opening", a,
-                   f"< {yc / (cc or 1.0):.6g} m for q = {qq:.6g} m^2/s: its {gap} must be below "
+            _check(jet * a < yc, "gate_opening", a,
+                   f"< {yc / jet:.6g} m for q = {qq:.6g} m^2/s: its {gap} must be below "
                    f"the critical depth {yc:.6g} m, or the gate does not control the flow and no "
                    "tank head exists (lower the opening or raise q)")
         if cc is None:  # the round lip: the gap's streamline curvature (supercritical gap)

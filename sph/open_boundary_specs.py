@@ -240,15 +240,32 @@ def from_geometry(geometry) -> tuple[tuple[Inlet, ...], tuple[Outlet, ...], tupl
     return tuple(inlets), tuple(outlets), velocity
 
 
-def buffer_floor(specs, origin, dp: float, wall_layers: int, touches_wall) -> np.ndarray:
-    """Fixed-wall lattice points (2, k) under the buffers: for every inlet / outlet
-    segment whose lower end touches a wall (`touches_wall(point)`), the wall continued
+def buffer_floor(inlets, outlets, origin, dp: float, wall_layers: int, touches_wall,
+                 held_outlets: bool) -> np.ndarray:
+    """Fixed-wall lattice points (2, k) under the buffers, for every inlet / outlet
+    segment whose lower end touches a wall (`touches_wall(point)`): the wall continued
     below the buffer band (wall_layers rows past that end, one band depth plus a spacing
     behind the segment). Without them the fluid in the corner between the bed and an
     inlet slips under the buffer and falls out of the domain (measured on the spillway's
-    reservoir)."""
+    reservoir).
+
+    Outlets get a floor only where they hold a level and `held_outlets` (Adami walls,
+    whose wall particles take their pressure from the held column's hydrostatic band as
+    from the fluid, `sph.walls`). Without it the bed ends at the segment and the band's
+    bottom row stands over nothing: the fluid in the corner ran into that hole as a jet
+    along the bed, under tension, and the energy it carried out was booked short (case 5,
+    inflow, ci, with the wall function, 2026-12-25: the crossings below z = 0.025 m at
+    0.65 m/s with p / rho = -0.28 J/kg where the column's is 1.7; the energy budget's
+    dissipation 0.210 m of head against the inlet-to-tailwater drop 0.187 m; with the
+    floor the crossings run at 0.50-0.52 m/s at every height, p / rho + g z within 0.2 J/kg
+    of the column's, and the budget's 0.176 m lies under that drop). Not under DBC walls:
+    a floor behind the held column of the case-5 DBC tank run (2026-12-23) drew the fluid
+    at the column's foot down into the corner, 0.992 rho0 at 0.1 s, and cut the time step
+    at 0.15 s from 7.9e-5 s to 1.2e-5 s. A free outlet's particles leave one band depth
+    past the segment and need none."""
     out = [np.zeros((2, 0))]
-    for s in specs:
+    floored = list(inlets) + [s for s in outlets if held_outlets and s[LEVEL_MODE] == HELD]
+    for k, s in enumerate(floored):
         p0 = s[[P0X, P0Z]]
         t = s[[TX, TZ]]
         n = s[[NX, NZ]]
@@ -256,13 +273,9 @@ def buffer_floor(specs, origin, dp: float, wall_layers: int, touches_wall) -> np
         foot, down = (p0, -t) if p0[1] <= p1[1] else (p1, t)
         if not touches_wall(foot):
             continue
-        # against n, which points into the fluid at an inlet but out of it at an outlet: an
-        # outlet's points land on its bed's own lattice points, which `sph.run` drops, so a
-        # held column gets no floor. (A floor behind the outlet, tried on the case-5 DBC
-        # tank run on 2026-12-23 with the held level's hydrostatic density, drew the fluid
-        # at the column's foot down into the corner, 0.992 rho0 at 0.1 s, and cut the time
-        # step at 0.15 s from 7.9e-5 s to 1.2e-5 s.)
-        behind_dir = -n
+        # behind the segment: against n at an inlet (n points into the fluid), along it at
+        # an outlet (n points out of the fluid)
+        behind_dir = -n if k < len(inlets) else n
         corners = np.array([foot, foot + wall_layers * dp * down, foot + (s[DEPTH] + dp) * behind_dir,
                             foot + wall_layers * dp * down + (s[DEPTH] + dp) * behind_dir])
         x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)

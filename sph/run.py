@@ -37,7 +37,7 @@ from geometry.particles import (ParticleKind, domain_lattice, extrude, near, poi
 from geometry.probes import FlowSection
 from geometry.series import SeriesWriter, atomic_write, probe_to_dict
 from sph.checkpoint import DEFAULT_INTERVAL_S, Checkpointer, fingerprint, lattice_hash
-from sph.config import SolverConfig
+from sph.config import SolverConfig, Wall
 from sph.diagnostics import HealthCheck
 from sph.energy import EnergyMonitor, MonitorLog
 from sph.flow_count import section_array
@@ -203,8 +203,9 @@ def _simulate(geometry: SceneGeometry, config: SolverConfig, options: RunOptions
                                                    open_specs[1])
         keep = _clear_of(pos, kind, bpos, config.dp)
         pos, kind, body, rho, vel = pos[:, keep], kind[keep], body[keep], rho[keep], vel[:, keep]
-        floor = _new_points(buffer_floor(list(open_specs[0]) + list(open_specs[1]), particles.origin,
-                                         config.dp, WALL_LAYERS, _touches_wall(geometry)), pos, config.dp)
+        floor = _new_points(buffer_floor(open_specs[0], open_specs[1], particles.origin, config.dp,
+                                         WALL_LAYERS, _touches_wall(geometry), config.wall == Wall.ADAMI),
+                            pos, config.dp)
         bpos = np.concatenate([bpos, floor], axis=1)
         bvel = np.concatenate([bvel, np.zeros_like(floor)], axis=1)
         brho = np.concatenate([brho, np.full(floor.shape[1], config.rho0)])

@@ -291,14 +291,15 @@ def test_no_slip_option_reaches_the_solver_config(value, expected):
 
 
 @pytest.mark.parametrize("sets, expected", [
-    ([], "none"), (["wall_function=auto"], "smooth"), (["wall_function=auto", "layout=tank"], "smooth"),
-    (["wall_function=auto", "wall=dbc"], "none"), (["wall_function=auto", "no_slip=false"], "none"),
-    (["wall_function=auto", "viscosity=artificial"], "none"), (["wall_function=smooth"], "smooth"),
+    ([], "smooth"), (["layout=tank"], "smooth"), (["wall=dbc"], "none"), (["no_slip=false"], "none"),
+    (["viscosity=artificial"], "none"), (["wall_function=none"], "none"),
+    (["wall_function=smooth"], "smooth"),
 ])
 def test_the_jump_takes_the_wall_function_where_it_applies(sets, expected):
     """wall_function=auto: Reichardt's smooth wall with Adami no-slip walls and a laminar
     viscosity (sph.wall_function), none with DBC, free slip or the artificial viscosity;
-    the jump's default is none (benchmarks.scenes.hydraulic_jump.solver_defaults)."""
+    auto is the jump's default (benchmarks.scenes.hydraulic_jump.solver_defaults), none
+    switches it off."""
     spec = resolve(get_scene("hydraulic-jump"), solver="sph", solver_params=SPH_PARAMS,
                    preset="case-5", sets=parse_sets(sets), resolution="ci", dp=None, end_time=None)
     assert spec_config(spec).wall_function.value == expected

@@ -201,3 +201,24 @@ def test_level_inlet_speed_is_left_to_the_fluid_and_an_empty_inlet_is_refused():
                         CONFIG.support, inside=inside_channel)[0]
     with pytest.raises(OpenBoundaryError, match="inlet length=0.004 m is not allowed"):
         flux_consistent_speeds(short, (0.0, 0.0), DP)
+
+
+@pytest.mark.parametrize("level, adami", [(0.1, True), (0.1, False), (None, True)])
+def test_floor_under_the_buffers_and_under_a_held_column_with_adami_walls(level, adami):
+    """`buffer_floor`: wall rows continue the bed under the inlet's band (x < 0) always,
+    and under a held outlet's column (x > 1) only with Adami walls (whose wall particles
+    take the column's hydrostatic pressure): WALL rows below z = 0, one band depth plus a
+    spacing behind each segment, on the fluid lattice. A free outlet gets none."""
+    from sph.open_boundary_specs import buffer_floor
+    inl, out = specs(level=level)
+    feet = [(0.0, 0.0), (1.0, 0.0)]
+    touches = lambda p: any(abs(p[0] - a) < 1e-9 and abs(p[1] - b) < 1e-9 for a, b in feet)
+    pts = buffer_floor(inl, out, (0.0, 0.0), DP, 2, touches, held_outlets=adami)
+    assert np.all(pts[1] < 0.0) and np.all(pts[1] > -2.0 * DP - 1e-9)
+    depth = LAYERS * DP + DP
+    under_inlet = (pts[0] < 0.0) & (pts[0] > -depth - 1e-9)
+    under_outlet = (pts[0] > 1.0) & (pts[0] < 1.0 + depth + 1e-9)
+    assert np.all(under_inlet | under_outlet)
+    assert under_inlet.sum() == 2 * 4  # 2 rows x 4 columns within 0.04 m behind x = 0
+    assert under_outlet.sum() == (2 * 4 if level is not None and adami else 0)
+    np.testing.assert_allclose(np.sort(np.unique(pts[1].round(9))), [-0.015, -0.005])

@@ -231,19 +231,22 @@ class HydraulicJump(Scene):
         flow as the chute's (``diffusion_number`` 0.1, benchmarks.scenes.sph_options; on
         the gate the effect is within the window means' scatter: case 5's tank layout at
         ci -5.8 / -6.7 % of q sampled, -6.1 / -4.7 % counted, with delta 0.1 / 0.028;
-        case 1 -9.9 / -9.4 %). The law of the wall (``--set wall_function=smooth`` or
-        auto, sph.wall_function) is not the default yet: it brings the jet's d1, d2 and
-        the toe toward the flume's (case 1 inflow at ci, 8 s: d2 -5.5 -> -0.5 %, A / P
-        0.85 / 0.19 -> 0.95 / 0.06, toe +27 -> +16 %, 2026-12-24), but the case-5 run's
-        energy budget then books 0.21 m of head dissipated where the inlet-to-tailwater
-        drop is 0.187 m (tests/test_validation_jump.py), not yet traced.
+        case 1 -9.9 / -9.4 %). The bed's turbulent shear from the law of the wall
+        (``wall_function`` auto: smooth with Adami walls and a laminar viscosity,
+        sph.wall_function; ``--set wall_function=none`` for the laminar no-slip alone):
+        it brings the jet's d1, d2 and the toe toward the flume's (case 1 inflow at ci,
+        8 s: d2 -5.5 -> -0.5 %, A / P 0.85 / 0.19 -> 0.95 / 0.06, toe +27 -> +16 %,
+        2026-12-24). Its first trial as the default failed the case-5 energy budget
+        (0.21 m of head dissipated against the 0.187 m drop), traced to the held outlet's
+        bed ending at the segment (`sph.open_boundary_specs.buffer_floor`, 2026-12-25).
         interFoam: maxCo = maxAlphaCo = 1 (OpenFOAM's damBreak tutorial's). At 0.5 the
         jump's step was held by the air over the roller (6-7.5 m/s against 3.6 m/s in the
         water; the interface Courant number stayed under 0.45): case 5 at ci took 6,967
         steps for 5 s, 2,678 at 1.0, with d1 at the toe 0.0446 / 0.0467 m and d2, Q_down
         within the 5 s window's run-to-run spread (2026-12-22, docs/validation.md)."""
         if solver == "sph":
-            return {"viscosity": "laminar_sps", "wall": "adami", "diffusion_number": 0.1}
+            return {"viscosity": "laminar_sps", "wall": "adami", "diffusion_number": 0.1,
+                    "wall_function": "auto"}
         return {"max_co": 1.0} if solver == "openfoam" else {}
 
     def mesh_bands(self, p) -> tuple[float | None, float | None]:
