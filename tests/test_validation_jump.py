@@ -1,13 +1,18 @@
 """SPH hydraulic jump, Chachereau & Chanson case 5 at the ci resolution (issue 4).
 
 The inflow layout with open boundaries: q = 0.0936 m^2/s enters at x = 0 at the gate
-opening a = 0.036 m (4 particles across it at ci), Adami walls, laminar + SPS, and the
-outlet holds the measured tailwater 0.187 m; 5 s simulated, statistics over the last
-2.5 s (the ci matrix's run). Nothing is calibrated. The ci-level criteria of issue 4:
+opening a = 0.036 m (4 particles across it at ci), Adami walls (continued under the
+held outlet's column), laminar + SPS, the bed's turbulent shear from the law of the
+wall (sph.wall_function, the jump's default since 2026-12-25), and the outlet holds the
+measured tailwater 0.187 m; 5 s simulated, statistics over the last 2.5 s (the ci
+matrix's run). Nothing is calibrated. The ci-level criteria of issue 4:
 the flow rate and d2 within 5 %, Fr1 > 1 > Fr2. The toe position, roller
 length and A/P statistics are reported in the summary.
 
-Measured at ci (5 s, last 2.5 s; 2026-12-15: fluid-only SPS velocity gradient, the
+Measured at ci (5 s, last 2.5 s; make test of 2026-12-25, with the wall function and
+the floor: Q_up -0.1 %, Q_down +1.3 %, d2 -3.1 %, d1 at the toe 0.0382 m, Fr1 4.00, toe
+1.53 m (+2.0 %), A / P of d2 0.917 / 0.102, energy budget 0.184 m of head in [0.106,
+0.204] m. Before them, 2026-12-15: fluid-only SPS velocity gradient, the
 outlet's external speed q / d2, an absorbing layer ahead of it): Q_up +0.04 %, Q_down
 +0.10 %, d2 0.1833 m (-2.0 % of the experiment), d1 where the roller begins 0.0443 m
 (measured 0.0444), Fr1 3.21, toe 1.59 m (+6.3 %); counted through the sections (the
@@ -128,7 +133,12 @@ def test_case5_energy_budget_dissipates_what_a_jump_must(case5_run):
     inlet (depth a) to the tailwater, E(a) - E(d2) (all a steady flow can dissipate;
     10 % slack: the window is not steady, the jump still stores water). No energy is
     created: the growth stays below the stability suite's bound of 0.01 M0 g H.
-    Measured 2026-12-15 at ci (2.5-5 s): D / (rho g q) = 0.134 m in [0.083, 0.184]."""
+    Measured 2026-12-15 at ci (2.5-5 s): D / (rho g q) = 0.134 m in [0.083, 0.184]. With
+    the wall function (2026-12-24) 0.2096 m, above the bound: the held outlet's bed
+    ended at its segment and the fluid ran into the hole under the column, under
+    tension, carrying out too little flow work (`sph.open_boundary_specs.buffer_floor`);
+    with the floor, 2026-12-25: 0.184 m in [0.106, 0.204] (the make test), 0.176 m in
+    [0.097, 0.206] (a run beside it)."""
     folder, s = case5_run
     meta, t, cols = read_series(folder / "monitors.csv")
     growth = cols["energy_growth"]
@@ -167,8 +177,9 @@ def tank_flows(tank_runs):
 # why not the held outlet). The tank is held at the ideal head of the round lip (0.437 m:
 # the jet contracted to Cc = 0.92 by the streamlines' curvature under the lip,
 # geometry.hydraulic_jump.round_lip_contraction). Measured 2026-12-24: Adami +1.4 % of q
-# (counted +3.0 %), the window mean's standard error 1.35 % of q, gate_cd 1.014; DBC
-# below. Until 2026-12-24 the tank stood at the uncontracted head 0.377 m, where Adami
+# (counted +3.0 %), the window mean's standard error 1.35 % of q, gate_cd 1.014; with the
+# wall function and the floor under the held column (make test of 2026-12-25) +0.8 %
+# (counted +2.1 %), gate_cd 1.007, DBC -35.7 %; DBC below. Until 2026-12-24 the tank stood at the uncontracted head 0.377 m, where Adami
 # passed -5.3 to -7.3 % (gate_cd 0.931-0.940) and interFoam -7.2 / -8.3 % (0.925 /
 # 0.915) -- the curvature's 7.7 %, not the walls' -- so the ci tolerance was 8 %. Now it
 # is the issue's 3 % plus twice the window mean's standard error (`ci_runs.window_bound`,
