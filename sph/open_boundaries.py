@@ -50,7 +50,8 @@ Outlet (segment q0-q1 of an OUTLET boundary, unit normal m out of the fluid), tw
   u_f and d the mean normal velocity and the depth of the fluid on the line one kernel
   support upstream (kernel columns, as for a level inlet), u_ext the slow mean of u_f
   or q / H where the flow is known (`level_speeds`), H the held
-  depth over the segment's foot: the column moves with the fluid (no wall for a surge to
+  depth over the segment's foot (with Adami walls the bed continues under the column,
+  `sph.open_boundary_specs.buffer_floor`): the column moves with the fluid (no wall for a surge to
   slam into), faster while the tailwater is above its level and slower below it, so in
   a steady state d = H. A column faster than the water stretches it (through the
   continuity equation a speed jump dU at the segment is a tension of order rho0 c0 dU):

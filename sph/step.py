@@ -116,6 +116,8 @@ def make_step(config: SolverConfig, grid: Grid) -> StepPlan:
     adami = make_adami_walls(config, grid) if adami_on else None
     if adami_on:
         stages.append("adami_walls")
+    if config.wall_shear:  # the law of the wall inside the interaction loops (sph.wall_function)
+        stages.append("wall_function")
     open_on = config.open_boundaries
     outlet_state, open_pass = make_open_boundaries(config, grid) if open_on else (None, None)
     if open_on:

@@ -108,8 +108,9 @@ def test_stages_name_only_what_was_asked_for(cases):
     plain, full = cases["plain"].plan.stages, cases["full"].plan.stages
     for s in ("neighbours", "eos", "interactions", "time_step", "bodies", "symplectic"):
         assert s in plain and s in full
-    for s in ("sps", "xsph", "shepard", "verlet", "density_gradient"):
+    for s in ("sps", "xsph", "shepard", "verlet", "density_gradient", "wall_function"):
         assert s not in plain
+    assert "wall_function" not in full  # DBC walls: no law of the wall (sph.config)
     for s in ("sps", "xsph", "shepard", "density_gradient"):
         assert s in full
 

@@ -57,7 +57,7 @@ def case5(case5_run):
 @pytest.mark.slow
 def test_case5_runs_stable_with_open_boundaries(case5):
     assert case5["stable"], case5["cause"]
-    assert "open_boundaries" in case5["stages"] and "adami_walls" in case5["stages"]
+    assert {"open_boundaries", "adami_walls", "wall_function"} <= set(case5["stages"])
     assert case5["monitors"]["inflow_particles"] > 0 and case5["monitors"]["outflow_particles"] > 0
 
 
