@@ -86,9 +86,9 @@ ci-alone: setup
 bench: setup
 	$(call run_matrix,full)
 
-# The ten jump cases in the tank layout at ci (benchmarks/matrices/jump-cases.toml):
-# the flow each lets under the real gate, two runs at once. Results in
-# results/jump-cases.
+# The ten jump cases at ci in both layouts (benchmarks/matrices/jump-cases.toml): the
+# tank (the flow each lets under the real gate) and the prescribed inflow, two runs at
+# once (about 2 h on 2 cores). Results in results/jump-cases.
 bench-jump-cases: setup
 	$(call run_matrix,jump-cases,,,2)
 

@@ -76,6 +76,21 @@ def test_full_matrix_covers_every_preset_resolution_and_solver():
     assert len({r.id for r in m.runs}) == len(m.runs)
 
 
+def test_jump_cases_hold_the_ten_cases_in_both_layouts():
+    """Issue 4 judges cases 1-10 in both layouts: `make bench-jump-cases` runs each case
+    once in the tank layout (Adami walls) and once with the prescribed inflow, with the
+    same end time and window, every run a valid spec."""
+    m = load("jump-cases")
+    layouts = {}
+    for r in m.runs:
+        spec = spec_of(r)
+        assert (float(r.sets["end_time"]), float(r.sets["window"])) == (5.0, 2.5), r.id
+        layouts.setdefault(r.sets.get("layout", "inflow"), set()).add(r.preset)
+        assert spec.dp == 0.009, r.id
+    assert layouts == {"tank": {f"case-{c}" for c in range(1, 11)},
+                       "inflow": {f"case-{c}" for c in range(1, 11)}}
+
+
 def test_tank_matrices_pair_the_solvers_on_the_same_work():
     """The tank layout's companion matrices hold what their Make targets promise: the ten
     cases in interFoam as in SPH (same presets, same end time and window), and case 5 at
