@@ -264,8 +264,11 @@ def buffer_floor(inlets, outlets, origin, dp: float, wall_layers: int, touches_w
     at 0.15 s from 7.9e-5 s to 1.2e-5 s. A free outlet's particles leave one band depth
     past the segment and need none."""
     out = [np.zeros((2, 0))]
-    floored = list(inlets) + [s for s in outlets if held_outlets and s[LEVEL_MODE] == HELD]
-    for k, s in enumerate(floored):
+    # behind the segment: against n at an inlet (n points into the fluid), along it at an
+    # outlet (n points out of the fluid)
+    floored = [(s, -1.0) for s in inlets] + [(s, 1.0) for s in outlets
+                                             if held_outlets and s[LEVEL_MODE] == HELD]
+    for s, behind in floored:
         p0 = s[[P0X, P0Z]]
         t = s[[TX, TZ]]
         n = s[[NX, NZ]]
@@ -273,9 +276,7 @@ def buffer_floor(inlets, outlets, origin, dp: float, wall_layers: int, touches_w
         foot, down = (p0, -t) if p0[1] <= p1[1] else (p1, t)
         if not touches_wall(foot):
             continue
-        # behind the segment: against n at an inlet (n points into the fluid), along it at
-        # an outlet (n points out of the fluid)
-        behind_dir = -n if k < len(inlets) else n
+        behind_dir = behind * n
         corners = np.array([foot, foot + wall_layers * dp * down, foot + (s[DEPTH] + dp) * behind_dir,
                             foot + wall_layers * dp * down + (s[DEPTH] + dp) * behind_dir])
         x, z = lattice_points(origin, dp, corners.min(axis=0) - dp, corners.max(axis=0) + dp)
