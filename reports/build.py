@@ -161,6 +161,22 @@ def run_blocks(case: Case, files_dir: Path) -> list:
     return out
 
 
+#: SPH options whose `auto` the run resolves, and the step stage that shows it resolved on
+#: (sph.step's plan, the summary's `stages`): wall_function auto is smooth where the run has
+#: Adami no-slip walls and a laminar viscosity (benchmarks.scenes.sph_options), none otherwise
+AUTO_STAGES = {"wall_function": ("wall_function", "smooth", "none")}
+
+
+def _auto_resolved(name: str, runs: list[Run]) -> str:
+    """What an `auto` option became in these runs, read from the stages each ran."""
+    stage, on, off = AUTO_STAGES[name]
+    seen = {on if stage in (r.summary.get("stages") or ()) else off
+            for r in runs if r.summary.get("stages") is not None}
+    if not seen:
+        return "resolved: not recorded (no stages in the summary)"
+    return "resolved: " + " / ".join(sorted(seen)) + (f" (the step's stage {stage} ran)" if on in seen else "")
+
+
 def _param_table(case: Case, key: str, label: str, runs: list[Run] | None = None,
                  sample: Run | None = None) -> Table:
     runs = runs or case.runs
@@ -170,6 +186,8 @@ def _param_table(case: Case, key: str, label: str, runs: list[Run] | None = None
     for name, v in values.items():
         others = {str(((r.summary.get("parameters") or {}).get(key) or {}).get(name)) for r in runs}
         note = "" if len(others) <= 1 else "differs between runs: " + ", ".join(sorted(others))
+        if key == "solver_parameters" and v == "auto" and name in AUTO_STAGES:
+            note = "; ".join(filter(None, (_auto_resolved(name, runs), note)))
         rows.append((name, fmt(v), note))
     overrides = sorted({f"{k}={v}" for r in runs for k, v
                         in ((r.summary.get("parameters") or {}).get("overrides") or {}).items()})

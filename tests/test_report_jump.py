@@ -26,7 +26,8 @@ def _record(spec, solver: str) -> dict:
             "t_end": spec.end_time, "wall_time_s": 1.0, "cpu_time_s": 1.0, "n_steps": 10,
             ("n_particles" if solver == "sph" else "n_cells"): 1000,
             "files": {"probes": "probes.csv"}, "versions": {"python": "3", "spillbench": "test"},
-            "machine": {"cpu_count": 1}}
+            "machine": {"cpu_count": 1}} | ({"stages": ["interactions", "wall_function"]}
+                                             if solver == "sph" else {})
 
 
 def _write_run(folder, spec, solver, t, cols, metrics):
@@ -115,3 +116,12 @@ def test_solver_comparison_scales_flows_by_q(jump_report):
     got = {name: (float(v), unit.strip()) for name, v, unit in rows}
     assert got["Q_up"][1] == "Q/q" and got["d2"][1] == "h/H", got
     assert 0.005 <= got["Q_up"][0] <= 0.009, got
+
+
+def test_an_auto_option_shows_what_the_run_resolved_it_to(jump_report):
+    """The jump's SPH default wall_function=auto is listed with what it became: the run's
+    stages name wall_function (the synthetic record's), so the row says smooth."""
+    _, _, twin = jump_report
+    row = re.search(r"^\| wall_function \| auto \| (.*) \|$", twin, re.M)
+    assert row is not None
+    assert row.group(1) == "resolved: smooth (the step's stage wall_function ran)"
