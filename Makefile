@@ -6,7 +6,7 @@ SPILLBENCH := $(VENV)/bin/spillbench
 RESULTS ?= results
 JOBS ?= 2
 
-.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-jump-sst bench-jump-sph-study bench-sph-perf stability report clean
+.PHONY: setup system-deps test test-fast ci ci-alone bench bench-jump-cases bench-jump-cases-openfoam bench-jump-tank-resolution bench-jump-tank-flow bench-jump-toe bench-jump-sst bench-jump-sph-study bench-jump-long bench-sph-perf stability report clean
 
 setup: $(VENV)/.installed
 
@@ -128,6 +128,12 @@ bench-jump-sst: setup
 # results/jump-sph-study.
 bench-jump-sph-study: setup
 	$(call run_matrix,jump-sph-study,,,2)
+
+# The jump run longer than the ci window (benchmarks/matrices/jump-long.toml: the ten
+# cases with the prescribed inflow to 10 s, cases 1 and 5 in the tank layout to 12 s, the
+# last 5 s as the window), two at once: about 80 min. Results in results/jump-long.
+bench-jump-long: setup
+	$(call run_matrix,jump-long,,,2)
 
 # Performance benchmark of the SPH core (writes JSON, asserts nothing).
 bench-sph-perf: setup

@@ -91,6 +91,27 @@ def test_jump_cases_hold_the_ten_cases_in_both_layouts():
                        "inflow": {f"case-{c}" for c in range(1, 11)}}
 
 
+def test_the_long_jump_matrix_runs_the_ci_specs_further():
+    """`make bench-jump-long` holds the ten cases with the prescribed inflow to 10 s and
+    cases 1 and 5 in the tank layout to 12 s, each with a 5 s window and otherwise the
+    spec of its `make bench-jump-cases` run (same preset, layout, walls, ci spacing)."""
+    long, short = load("jump-long"), load("jump-cases")
+
+    def key(r):
+        return r.preset, r.sets.get("layout", "inflow"), r.sets.get("wall")
+    shorts = {key(r): r for r in short.runs}
+    layouts = {}
+    for r in long.runs:
+        spec = spec_of(r)
+        assert key(r) in shorts, r.id
+        assert spec.dp == spec_of(shorts[key(r)]).dp == 0.009, r.id
+        assert float(r.sets["window"]) == 5.0, r.id
+        end = {"inflow": 10.0, "tank": 12.0}[key(r)[1]]
+        assert float(r.sets["end_time"]) == spec.params["end_time"] == end, r.id
+        layouts.setdefault(key(r)[1], set()).add(r.preset)
+    assert layouts == {"inflow": {f"case-{c}" for c in range(1, 11)}, "tank": {"case-1", "case-5"}}
+
+
 def test_tank_matrices_pair_the_solvers_on_the_same_work():
     """The tank layout's companion matrices hold what their Make targets promise: the ten
     cases in interFoam as in SPH (same presets, same end time and window), and case 5 at
