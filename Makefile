@@ -131,7 +131,8 @@ bench-jump-sph-study: setup
 
 # The jump run longer than the ci window (benchmarks/matrices/jump-long.toml: the ten
 # cases with the prescribed inflow to 10 s, cases 1 and 5 in the tank layout to 12 s, the
-# last 5 s as the window), two at once: about 80 min. Results in results/jump-long.
+# last 5 s as the window) and interFoam's case 5 with the inflow to 10 and 15 s, two at
+# once: about 90 min. Results in results/jump-long.
 bench-jump-long: setup
 	$(call run_matrix,jump-long,,,2)
 

@@ -94,14 +94,20 @@ def test_jump_cases_hold_the_ten_cases_in_both_layouts():
 def test_the_long_jump_matrix_runs_the_ci_specs_further():
     """`make bench-jump-long` holds the ten cases with the prescribed inflow to 10 s and
     cases 1 and 5 in the tank layout to 12 s, each with a 5 s window and otherwise the
-    spec of its `make bench-jump-cases` run (same preset, layout, walls, ci spacing)."""
+    spec of its `make bench-jump-cases` run (same preset, layout, walls, ci spacing), and
+    interFoam's case 5 with the prescribed inflow to 10 and 15 s."""
     long, short = load("jump-long"), load("jump-cases")
+    foam = [r for r in long.runs if r.solver == "openfoam"]
+    assert {(r.preset, r.sets.get("layout", "inflow"), float(r.sets["end_time"]),
+             float(r.sets["window"])) for r in foam} == {("case-5", "inflow", 10.0, 5.0),
+                                                          ("case-5", "inflow", 15.0, 10.0)}
+    assert all(spec_of(r).dp == 0.009 for r in foam)
 
     def key(r):
         return r.preset, r.sets.get("layout", "inflow"), r.sets.get("wall")
     shorts = {key(r): r for r in short.runs}
     layouts = {}
-    for r in long.runs:
+    for r in (r for r in long.runs if r.solver == "sph"):
         spec = spec_of(r)
         assert key(r) in shorts, r.id
         assert spec.dp == spec_of(shorts[key(r)]).dp == 0.009, r.id
