@@ -244,7 +244,8 @@ def test_case5_tailwater_within_the_ci_spread(case5):
 @pytest.mark.xfail(strict=False, reason=(
     "issue 3's 5 % on d2 is not decided by the 5 s ci window: measured -4.5 % to -18.1 % "
     "in six ci runs (see test_case5_tailwater_within_the_ci_spread); the full matrix's "
-    "8 s runs gave -2.7 % (ci), -2.2 %, +8.8 %"))
+    "8 s runs gave -2.7 % (ci), -2.2 %, +8.8 %; the ci run continued (make bench-jump-long): "
+    "-2.1 % over 5-10 s, -3.2 % over 5-15 s"))
 def test_case5_tailwater_within_the_ci_tolerance(case5):
     m = case5["metrics"]["d2"]
     assert abs(m["error"]) <= 0.05, m
